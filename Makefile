@@ -1,0 +1,34 @@
+# jamsweep: `make demo` (set up, run the small default campaign) and `make test`.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test test-slow bench lint clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/jamsweep plan configs/demo.yaml
+	$(BIN)/jamsweep run configs/demo.yaml
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow"
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m slow
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/kernel.py
+
+lint: $(STAMP)
+	$(BIN)/ruff check jamsweep tests benchmarks
+
+clean:
+	rm -rf $(VENV) results .pytest_cache jamsweep.egg-info

@@ -1,0 +1,37 @@
+# Every key jamsweep accepts, with its default and meaning. Units are the report's reduced units
+# (Sec. III B): m_u = m_L(t_0), l_u = sigma_L(t_0), t_u = m_u / eta_n (PHYSICS.md section 2).
+name: campaign                  # label used in logs and file names
+output: results/campaign        # run directory
+system:
+  n_particles: 1024             # N, even: a 50:50 mixture of large (sigma = 1) and small (1/rho)
+grid:                           # each axis: a list, or {start, stop, num} / {start, stop, step}
+  rho: [1.4]                    # size ratio sigma_L / sigma_S, >= 1
+  phi: [0.86]                   # target area fraction, 0 < phi < 1
+  seeds: [1]                    # replicas; a sample is (rho, seed, N, init)
+contact:
+  k_n: 1.0e4                    # spring constant (Eq. 1), m_u / t_u^2
+  eta_n: 1.0                    # dashpot coefficient (Eq. 1), m_u / t_u; 0 = elastic
+growth:
+  rate: 0.04                    # g_r of Eq. 2, 1 / t_u
+  initial_fraction: 0.7         # sigma_i(0) / sigma_i(t_0); phi(0) = 0.49 phi
+  init: rsa                     # rsa (no overlaps at sigma(0)) | random (uniform, overlaps)
+integration:
+  dt_fraction: 0.01             # h / t_c(S-S) (Eq. 5); the report uses 1/100
+  skin: 0.2                     # Verlet-list skin, l_u
+  check_interval: 100           # steps between stop-criterion and failure checks
+  max_overlap_fraction: 0.5     # numerical failure if an overlap exceeds this x sigma_S(t)
+relax:
+  method: damped                # damped (the report's protocol) | fire | hybrid
+  ke_threshold: 1.0e-10         # damped: stop when K_p is below this, m_u l_u^2 / t_u^2
+  ke_measure: network           # K_p over particles in contact (free rattlers ignored) | all
+  max_time: 500.0               # cap on damped relaxation, t_u; hitting it is the stop reason
+  damped_time: 16.0             # hybrid: length of the damped phase before FIRE, t_u
+  force_tolerance: 1.0e-10      # fire/hybrid: stop when max|F_i| < this x mean contact force
+  fire_dt_max: 2.0              # FIRE's largest step, in units of h
+  fire_max_steps: 2000000       # cap on FIRE iterations
+  early_stop_unjammed: true     # stop unjammed runs early (docs/protocol.md)
+  unjammed_min_time: 16.0       # damped: earliest energy-ratio verdict, t_u after growth
+  unjammed_ratio: 1.0           # damped: unjammed if U_p <= ratio x K_p on 3 checks running
+  unjammed_energy: 1.0e-16      # unjammed if U_p / k_n is below this (RMS overlap ~ 1e-8)
+record:
+  series_interval: 0.5          # time-series sampling interval, t_u (not part of the run id)

@@ -1,0 +1,203 @@
+"""Campaign configuration: pydantic v2 models and the one YAML reader (`load_config`).
+
+Every key has a default (see configs/example.yaml, which lists them all with comments); unknown
+keys are errors; every error names the file, the field path and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+
+class ConfigError(ValueError):
+    """A config file that cannot be used; the message names the file and the field."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Range(_Model):
+    """Inclusive range: `{start, stop, num}` (linspace) or `{start, stop, step}`."""
+
+    start: float
+    stop: float
+    num: int | None = Field(default=None, ge=1)
+    step: float | None = Field(default=None, gt=0)
+
+    @model_validator(mode="after")
+    def _one_of_num_step(self) -> Range:
+        if (self.num is None) == (self.step is None):
+            raise ValueError("give exactly one of 'num' or 'step'")
+        if self.stop < self.start:
+            raise ValueError(f"stop ({self.stop}) must be >= start ({self.start})")
+        return self
+
+    def values(self) -> list[float]:
+        if self.num is not None:
+            return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
+        n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
+        return [self.start + k * self.step for k in range(n)]
+
+
+FloatAxis = list[float] | Range
+
+
+def _axis_values(axis: FloatAxis) -> list[float]:
+    values = axis.values() if isinstance(axis, Range) else list(axis)
+    # Canonical floats: linspace round-off must not create new run ids (0.8250000000000001).
+    return [float(f"{v:.12g}") for v in values]
+
+
+class System(_Model):
+    n_particles: int = Field(default=1024, ge=2, description="N, a 50:50 large/small mixture")
+
+    @field_validator("n_particles")
+    @classmethod
+    def _even(cls, n: int) -> int:
+        if n % 2:
+            raise ValueError(f"must be even for a 50:50 mixture, got {n}")
+        return n
+
+
+class Grid(_Model):
+    rho: FloatAxis = Field(default_factory=lambda: [1.4], description="size ratio sigma_L/sigma_S")
+    phi: FloatAxis = Field(default_factory=lambda: [0.86], description="target area fraction")
+    seeds: list[Annotated[int, Field(ge=0)]] | Range = Field(default_factory=lambda: [1])
+
+    def rho_values(self) -> list[float]:
+        return _axis_values(self.rho)
+
+    def phi_values(self) -> list[float]:
+        return _axis_values(self.phi)
+
+    def seed_values(self) -> list[int]:
+        if isinstance(self.seeds, Range):
+            return [int(round(v)) for v in self.seeds.values()]
+        return list(self.seeds)
+
+    @model_validator(mode="after")
+    def _ranges(self) -> Grid:
+        rhos, phis, seeds = self.rho_values(), self.phi_values(), self.seed_values()
+        for name, vals in (("rho", rhos), ("phi", phis), ("seeds", seeds)):
+            if not vals:
+                raise ValueError(f"grid.{name} is empty")
+            if len(set(vals)) != len(vals):
+                raise ValueError(f"grid.{name} has repeated values: {vals}")
+        if bad := [r for r in rhos if not r >= 1.0]:
+            raise ValueError(f"grid.rho must be >= 1 (sigma_L/sigma_S), got {bad}")
+        if bad := [p for p in phis if not 0.0 < p < 1.0]:
+            raise ValueError(f"grid.phi must be in (0, 1), got {bad}")
+        if bad := [s for s in seeds if s < 0]:
+            raise ValueError(f"grid.seeds must be >= 0, got {bad}")
+        return self
+
+
+class Contact(_Model):
+    k_n: float = Field(default=1.0e4, gt=0, description="spring constant, m_u/t_u^2")
+    eta_n: float = Field(default=1.0, ge=0, description="dashpot coefficient, m_u/t_u")
+
+
+class Growth(_Model):
+    rate: float = Field(default=0.04, gt=0, description="g_r of Eq. 2, 1/t_u")
+    initial_fraction: float = Field(default=0.7, gt=0, lt=1, description="sigma(0)/sigma(t_0)")
+    init: Literal["rsa", "random"] = "rsa"
+
+
+class Integration(_Model):
+    dt_fraction: float = Field(default=0.01, gt=0, le=0.5, description="h / t_c(S-S)")
+    skin: float = Field(default=0.2, gt=0, le=2.0, description="Verlet-list skin, l_u")
+    check_interval: int = Field(default=100, ge=1, le=100_000,
+                                description="steps between stop/failure checks")
+    max_overlap_fraction: float = Field(default=0.5, gt=0, le=2.0,
+                                        description="fail if max overlap > this * sigma_S(t)")
+
+
+class Relax(_Model):
+    method: Literal["damped", "fire", "hybrid"] = "damped"
+    ke_threshold: float = Field(default=1.0e-10, gt=0, description="stop when K_p below, m_u l_u^2/t_u^2")
+    ke_measure: Literal["all", "network"] = Field(
+        default="network",
+        description="K_p over all particles (report) or over those in contact (ignores free rattlers)")
+    max_time: float = Field(default=500.0, gt=0, description="relaxation cap, t_u")
+    damped_time: float = Field(default=16.0, ge=0, description="hybrid: damped phase, t_u")
+    force_tolerance: float = Field(default=1.0e-10, gt=0, description="FIRE: max|F_i| / mean contact force")
+    fire_dt_max: float = Field(default=2.0, gt=0, le=10.0, description="FIRE max step, in units of h")
+    fire_max_steps: int = Field(default=2_000_000, ge=1)
+    early_stop_unjammed: bool = True
+    unjammed_min_time: float = Field(default=16.0, ge=0,
+                                     description="damped: earliest unjammed verdict, t_u after growth")
+    unjammed_ratio: float = Field(default=1.0, gt=0,
+                                  description="damped: unjammed if U_p <= ratio * K_p (3 checks running)")
+    unjammed_energy: float = Field(default=1.0e-16, gt=0,
+                                   description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)")
+
+
+class Record(_Model):
+    series_interval: float = Field(default=0.5, gt=0, description="time-series sampling, t_u")
+
+
+class Config(_Model):
+    name: str = "campaign"
+    output: Path = Path("results/campaign")
+    system: System = System()
+    grid: Grid = Grid()
+    contact: Contact = Contact()
+    growth: Growth = Growth()
+    integration: Integration = Integration()
+    relax: Relax = Relax()
+    record: Record = Record()
+
+    @model_validator(mode="after")
+    def _contact_oscillates(self) -> Config:
+        # Eq. 5 needs k_n/m_ij > eta_0^2 for the smallest pair; otherwise t_c and h are undefined.
+        from jamsweep.units import pair_mass
+
+        for rho in self.grid.rho_values():
+            m = pair_mass(rho, "ss")
+            if self.contact.k_n / m <= (self.contact.eta_n / (2 * m)) ** 2:
+                raise ValueError(f"contact is overdamped for rho={rho}: raise k_n or lower eta_n")
+        return self
+
+
+def _format_error(path: Path, err: ValidationError) -> str:
+    lines = [f"{path}: invalid configuration ({err.error_count()} error(s))"]
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"] if not str(p).startswith(("list[", "Range", "function")))
+        got = e.get("input")
+        got_txt = "" if isinstance(got, dict) else f" (got {got!r})"
+        lines.append(f"  {loc or '<top level>'}: {e['msg']}{got_txt}")
+    return "\n".join(lines)
+
+
+def parse_config(data: object, source: Path | str = "<config>") -> Config:
+    """Validate a mapping (parsed YAML) into a Config; ConfigError names the source and field."""
+    source = Path(source)
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: top level must be a mapping of keys, got {type(data).__name__}")
+    try:
+        return Config.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_error(source, err)) from None
+
+
+def load_config(path: Path | str) -> Config:
+    """Read and validate a YAML campaign config. Raises ConfigError (file, field, expectation)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read config: {err.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+    return parse_config(data, path)

@@ -1,0 +1,113 @@
+"""Expand a Config into run specs; run ids and random seeds come from content (sha256).
+
+A run id is a hash of the resolved physical and numerical parameters only: the same run has the same
+id on any machine and in any grid order, and changing anything that changes the result gives a new
+id. Pure recording options (`record.*`) are not part of the id.
+
+A *sample* is (rho, seed, N, init): all target phi of one sample start from the same random
+numbers (positions in units of L, types), so that per-sample phi_c makes sense.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from functools import cached_property
+
+from pydantic import BaseModel, ConfigDict
+
+from jamsweep import units
+from jamsweep.config import Config, Integration, Relax
+
+
+class RunSpec(BaseModel):
+    """Everything one run needs, resolved. The kernel driver receives this, never the YAML."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    rho: float
+    phi: float
+    seed: int
+    n_particles: int
+    k_n: float
+    eta_n: float
+    growth_rate: float
+    initial_fraction: float
+    init: str
+    integration: Integration
+    relax: Relax
+    series_interval: float = 0.5
+
+    def identity(self) -> dict:
+        """The parameters that define the result (everything except recording options)."""
+        return self.model_dump(mode="json", exclude={"series_interval"})
+
+    @cached_property
+    def run_id(self) -> str:
+        blob = json.dumps(self.identity(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    @cached_property
+    def sample_entropy(self) -> list[int]:
+        """Seed material for numpy's SeedSequence: the sample, not the target phi."""
+        key = json.dumps([self.seed, self.rho, self.n_particles, self.init], separators=(",", ":"))
+        digest = hashlib.sha256(key.encode()).digest()
+        return [int.from_bytes(digest[k:k + 4], "little") for k in range(0, 32, 4)]
+
+    # derived numbers (units.py holds the formulas)
+    @property
+    def h(self) -> float:
+        return units.time_step(self.k_n, self.eta_n, self.rho, self.integration.dt_fraction)
+
+    @property
+    def box_length(self) -> float:
+        return units.box_length(self.n_particles, self.phi, self.rho)
+
+    @property
+    def n_growth_steps(self) -> int:
+        return units.growth_steps(self.growth_rate, self.initial_fraction, self.h)
+
+    @property
+    def max_relax_steps(self) -> int:
+        return int(self.relax.max_time / self.h) + 1
+
+    def contact_times(self) -> dict[str, float]:
+        return {p: units.contact_time(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
+                for p in units.PAIR_TYPES}
+
+    def restitutions(self) -> dict[str, float]:
+        return {p: units.restitution(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
+                for p in units.PAIR_TYPES}
+
+    def estimated_particle_steps(self) -> int:
+        """Cost estimate for `plan`: growth plus a typical relaxation.
+
+        damped: 3e5 steps (observables converged, PHYSICS.md section 5), hybrid: the damped phase plus
+        ~2e4 FIRE steps, fire: ~2e4 steps; all capped by relax.max_time.
+        """
+        r = self.relax
+        damped = {"damped": 300_000, "hybrid": int(r.damped_time / self.h), "fire": 0}[r.method]
+        fire = 0 if r.method == "damped" else 20_000
+        relax_steps = min(damped, self.max_relax_steps) + fire
+        return self.n_particles * (self.n_growth_steps + relax_steps)
+
+
+def expand_grid(config: Config) -> list[RunSpec]:
+    """All (rho, phi, seed) runs of a campaign, ordered rho, then seed, then phi."""
+    common = dict(
+        n_particles=config.system.n_particles,
+        k_n=config.contact.k_n,
+        eta_n=config.contact.eta_n,
+        growth_rate=config.growth.rate,
+        initial_fraction=config.growth.initial_fraction,
+        init=config.growth.init,
+        integration=config.integration,
+        relax=config.relax,
+        series_interval=config.record.series_interval,
+    )
+    return [
+        RunSpec(rho=rho, phi=phi, seed=seed, **common)
+        for rho in config.grid.rho_values()
+        for seed in config.grid.seed_values()
+        for phi in config.grid.phi_values()
+    ]

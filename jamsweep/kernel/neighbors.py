@@ -1,0 +1,240 @@
+"""Cell list + Verlet list with a skin, for a periodic square box of side L.
+
+The Verlet list is a half list in CSR form: pairs (i, j) with j >= i stored at
+nb_j[nb_start[i]:nb_start[i+1]], each with an integer image shift (nb_sx, nb_sy) so that the
+separation is x_i - x_j + nb_sx * L. A pair is listed when its distance at build time is below
+s_b (R_i + R_j) + skin (per-pair cutoff), s_b the growth scale at build time.
+
+Validity (never miss a contact): between builds a pair's distance shrinks by at most
+disp_i + disp_j and its contact distance grows by (s - s_b)(R_i + R_j), so the list is rebuilt
+as soon as 2 max|disp| + 2 (s - s_b) R_max >= skin (`needs_rebuild`).
+
+Boxes with fewer than 3 cells per side (tiny N) use an O(N^2) build that enumerates every image,
+including a particle's own images (stored once, with a positive shift): the same list format.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def wrap_positions(x, y, L):
+    """Map positions into [0, L) in place. x, y: (N,) float64."""
+    for i in range(x.shape[0]):
+        for a in (x, y):
+            v = a[i]
+            if v < 0.0 or v >= L:
+                v -= L * math.floor(v / L)
+                if v >= L:
+                    v -= L
+                if v < 0.0:
+                    v += L
+                a[i] = v
+
+
+@njit(cache=True)
+def cells_per_side(L, cutoff):
+    return int(math.floor(L / cutoff))
+
+
+@njit(cache=True)
+def cell_order(x, y, L, nc):
+    """Stable counting sort of particles by cell. Returns (perm, cell_start).
+
+    perm[k] = old index of the particle that goes to position k; cell_start: (nc*nc + 1,)."""
+    n = x.shape[0]
+    ncell = nc * nc
+    cell = np.empty(n, np.int64)
+    count = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        cx = min(int(x[i] * nc / L), nc - 1)
+        cy = min(int(y[i] * nc / L), nc - 1)
+        c = cx + nc * cy
+        cell[i] = c
+        count[c + 1] += 1
+    for c in range(ncell):
+        count[c + 1] += count[c]
+    cell_start = count.copy()
+    fill = count[:ncell].copy()
+    perm = np.empty(n, np.int64)
+    for i in range(n):
+        c = cell[i]
+        perm[fill[c]] = i
+        fill[c] += 1
+    return perm, cell_start
+
+
+@njit(cache=True)
+def permute(a, perm, tmp):
+    """a[:] = a[perm] using the scratch array tmp (same dtype and shape)."""
+    for k in range(perm.shape[0]):
+        tmp[k] = a[perm[k]]
+    a[:] = tmp
+
+
+@njit(cache=True)
+def _grow(arr, new_cap):
+    out = np.empty(new_cap, arr.dtype)
+    out[: arr.shape[0]] = arr
+    return out
+
+
+@njit(cache=True)
+def build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, nb_j, nb_sx, nb_sy):
+    """Half Verlet list from particles already sorted by cell (nc >= 3 per side).
+
+    Returns (nb_j, nb_sx, nb_sy), reallocated when they were too small; nb_start is filled."""
+    n = x.shape[0]
+    half = 0.5 * L
+    cap = nb_j.shape[0]
+    k = 0
+    for i in range(n):
+        nb_start[i] = k
+        xi = x[i]
+        yi = y[i]
+        ri = s_b * R[i] + skin
+        cx = min(int(xi * nc / L), nc - 1)
+        cy = min(int(yi * nc / L), nc - 1)
+        for oy in range(-1, 2):
+            ccy = (cy + oy) % nc
+            for ox in range(-1, 2):
+                c = (cx + ox) % nc + nc * ccy
+                for j in range(max(cell_start[c], i + 1), cell_start[c + 1]):
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    sx = 0
+                    sy = 0
+                    if dx > half:
+                        sx = -1
+                    elif dx < -half:
+                        sx = 1
+                    if dy > half:
+                        sy = -1
+                    elif dy < -half:
+                        sy = 1
+                    dx += sx * L
+                    dy += sy * L
+                    cut = ri + s_b * R[j]
+                    if dx * dx + dy * dy < cut * cut:
+                        if k == cap:
+                            cap = 2 * cap + 16
+                            nb_j = _grow(nb_j, cap)
+                            nb_sx = _grow(nb_sx, cap)
+                            nb_sy = _grow(nb_sy, cap)
+                        nb_j[k] = j
+                        nb_sx[k] = sx
+                        nb_sy[k] = sy
+                        k += 1
+    nb_start[n] = k
+    return nb_j, nb_sx, nb_sy
+
+
+@njit(cache=True)
+def build_image_list(x, y, R, L, s_b, skin, nb_start, nb_j, nb_sx, nb_sy):
+    """Half Verlet list over all pairs and all periodic images (tiny boxes). O(N^2 images^2)."""
+    n = x.shape[0]
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    nimg = int(math.ceil((2.0 * s_b * rmax + skin) / L)) + 1
+    cap = nb_j.shape[0]
+    k = 0
+    for i in range(n):
+        nb_start[i] = k
+        for j in range(i, n):
+            cut = s_b * (R[i] + R[j]) + skin
+            for sx in range(-nimg, nimg + 1):
+                for sy in range(-nimg, nimg + 1):
+                    if j == i and not (sx > 0 or (sx == 0 and sy > 0)):
+                        continue  # a self-image bond is stored once, never the particle itself
+                    dx = x[i] - x[j] + sx * L
+                    dy = y[i] - y[j] + sy * L
+                    if dx * dx + dy * dy < cut * cut:
+                        if k == cap:
+                            cap = 2 * cap + 16
+                            nb_j = _grow(nb_j, cap)
+                            nb_sx = _grow(nb_sx, cap)
+                            nb_sy = _grow(nb_sy, cap)
+                        nb_j[k] = j
+                        nb_sx[k] = sx
+                        nb_sy[k] = sy
+                        k += 1
+    nb_start[n] = k
+    return nb_j, nb_sx, nb_sy
+
+
+@njit(cache=True)
+def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, nb_j, nb_sx,
+            nb_sy):
+    """Wrap, sort by cell, permute every per-particle array, rebuild the list, store xb, yb.
+
+    particle_arrays: (K, N) float64 view of the arrays that move with particles (velocities,
+    forces, masses, ...; x, y and R are permuted separately); id_array: (N,) int64.
+    Returns the (possibly reallocated) list arrays."""
+    n = x.shape[0]
+    wrap_positions(x, y, L)
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, R[i])
+    nc = cells_per_side(L, 2.0 * s_b * rmax + skin)
+    if nc >= 3:
+        perm, cell_start = cell_order(x, y, L, nc)
+        tmp = np.empty(n, np.float64)
+        permute(x, perm, tmp)
+        permute(y, perm, tmp)
+        permute(R, perm, tmp)
+        for a in range(particle_arrays.shape[0]):
+            permute(particle_arrays[a], perm, tmp)
+        itmp = np.empty(n, np.int64)
+        permute(id_array, perm, itmp)
+        nb_j, nb_sx, nb_sy = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start,
+                                             nb_j, nb_sx, nb_sy)
+    else:
+        nb_j, nb_sx, nb_sy = build_image_list(x, y, R, L, s_b, skin, nb_start, nb_j, nb_sx, nb_sy)
+    xb[:] = x
+    yb[:] = y
+    return nb_j, nb_sx, nb_sy
+
+
+@njit(cache=True)
+def needs_rebuild(x, y, xb, yb, rmax, s, s_b, skin):
+    """True when a contact could be missed: 2 max|x - xb| + 2 (s - s_b) R_max >= skin."""
+    d2max = 0.0
+    for i in range(x.shape[0]):
+        dx = x[i] - xb[i]
+        dy = y[i] - yb[i]
+        d2 = dx * dx + dy * dy
+        if d2 > d2max:
+            d2max = d2
+    return 2.0 * math.sqrt(d2max) + 2.0 * (s - s_b) * rmax >= skin
+
+
+@njit(cache=True)
+def brute_force_pairs(x, y, r, L):
+    """Reference O(N^2 images^2) list of every overlapping image pair (i <= j, shift sx, sy).
+
+    For tests: returns an (M, 4) int64 array of (i, j, sx, sy) with |x_i - x_j + s L| < r_i + r_j."""
+    n = x.shape[0]
+    rmax = 0.0
+    for i in range(n):
+        rmax = max(rmax, r[i])
+    nimg = int(math.ceil(2.0 * rmax / L)) + 1
+    out = []
+    for i in range(n):
+        for j in range(i, n):
+            for sx in range(-nimg, nimg + 1):
+                for sy in range(-nimg, nimg + 1):
+                    if j == i and not (sx > 0 or (sx == 0 and sy > 0)):
+                        continue
+                    dx = x[i] - x[j] + sx * L
+                    dy = y[i] - y[j] + sy * L
+                    cut = r[i] + r[j]
+                    if dx * dx + dy * dy < cut * cut:
+                        out.append((i, j, sx, sy))
+    res = np.empty((len(out), 4), np.int64)
+    for k in range(len(out)):
+        for c in range(4):
+            res[k, c] = out[k][c]
+    return res
