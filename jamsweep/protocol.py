@@ -51,10 +51,9 @@ class State:
     L: float
     xb: np.ndarray = field(init=False)
     yb: np.ndarray = field(init=False)
-    nb_start: np.ndarray = field(init=False)
-    nb_j: np.ndarray = field(init=False)
-    nb_sx: np.ndarray = field(init=False)
-    nb_sy: np.ndarray = field(init=False)
+    nb_start: np.ndarray = field(init=False)  # Verlet list (kernel.neighbors)
+    pairs: np.ndarray = field(init=False)
+    shift: np.ndarray = field(init=False)
     s_build: np.ndarray = field(init=False)
     rebuilds: np.ndarray = field(init=False)
     n_contacts: np.ndarray = field(init=False)
@@ -64,9 +63,8 @@ class State:
         self.xb = np.empty(n)
         self.yb = np.empty(n)
         self.nb_start = np.zeros(n + 1, np.int64)
-        self.nb_j = np.empty(8 * n, np.int32)
-        self.nb_sx = np.empty(8 * n, np.int8)
-        self.nb_sy = np.empty(8 * n, np.int8)
+        self.pairs = np.empty((2, 4 * n), np.uint32)
+        self.shift = np.empty((2, 4 * n), np.int8)
         self.s_build = np.zeros(1)
         self.rebuilds = np.zeros(1, np.int64)
         self.n_contacts = np.zeros(n, np.int64)
@@ -98,33 +96,32 @@ class State:
         self.P[FX] = 0.0
         self.P[FY] = 0.0
         contact.pair_forces(self.x, self.y, self.P[VX], self.P[VY], self.R, s, self.L, k_n, eta_n,
-                            self.nb_start, self.nb_j, self.nb_sx, self.nb_sy, self.P[FX],
-                            self.P[FY])
+                            self.nb_start, self.pairs, self.shift, self.P[FX], self.P[FY])
 
     def advance(self, n_steps: int, h: float, k_n: float, eta_n: float, skin: float = 0.2,
                 step0: int = 0, n_growth: int = 0, growth_rate: float = 0.04,
                 initial_fraction: float = 1.0) -> int:
         """md_steps on this state (fixed diameters unless n_growth > 0). Returns the status."""
-        status, self.nb_j, self.nb_sx, self.nb_sy = integrate.md_steps(
-            self.x, self.y, self.R, self.P, self.ids, self.xb, self.yb, self.nb_start, self.nb_j,
-            self.nb_sx, self.nb_sy, self.s_build, self.L, k_n, eta_n, h, skin, step0, n_steps,
-            n_growth, growth_rate, initial_fraction, self.rebuilds)
+        status, self.pairs, self.shift = integrate.md_steps(
+            self.x, self.y, self.R, self.P, self.ids, self.xb, self.yb, self.nb_start, self.pairs,
+            self.shift, self.s_build, self.L, k_n, eta_n, h, skin, step0, n_steps, n_growth,
+            growth_rate, initial_fraction, self.rebuilds)
         return status
 
     def forces_by_id(self) -> np.ndarray:
         return np.stack([self.by_id(self.P[FX]), self.by_id(self.P[FY])], axis=1)
 
     def rebuild(self, s: float, skin: float) -> None:
-        self.nb_j, self.nb_sx, self.nb_sy = neighbors.rebuild(
+        self.pairs, self.shift = neighbors.rebuild(
             self.x, self.y, self.L, self.R, s, skin, self.xb, self.yb, self.P, self.ids,
-            self.nb_start, self.nb_j, self.nb_sx, self.nb_sy)
+            self.nb_start, self.pairs, self.shift)
         self.s_build[0] = s
         self.rebuilds[0] += 1
 
     def stats(self, s: float, k_n: float) -> dict:
         pairs, energy, dmax, virial = contact.contact_stats(
-            self.x, self.y, self.R, s, self.L, k_n, self.nb_start, self.nb_j, self.nb_sx,
-            self.nb_sy, self.n_contacts)
+            self.x, self.y, self.R, s, self.L, k_n, self.nb_start, self.pairs, self.shift,
+            self.n_contacts)
         k_all, k_net = integrate.kinetic_energy(self.P, s, self.n_contacts)
         n = self.n
         return dict(contacts=pairs, elastic_energy=energy / n, max_overlap=dmax,
@@ -306,19 +303,19 @@ class Scene:
         r, spec = self.spec.relax, self.spec
         st.P[VX] = 0.0
         st.P[VY] = 0.0
-        st.nb_j, st.nb_sx, st.nb_sy, dx0, dy0 = fire.fire_prepare(
-            st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.nb_j, st.nb_sx,
-            st.nb_sy, st.L, spec.integration.skin)
+        st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(
+            st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.pairs, st.shift, st.L,
+            spec.integration.skin)
         st.s_build[0] = 1.0
         fire_state = np.array([self.h, fire.ALPHA_START, 0.0])
         chunk = 10_000
         status = fire.FIRE_RUNNING
         while self.steps_fire < r.fire_max_steps:
             n = min(chunk, r.fire_max_steps - self.steps_fire)
-            (status, done, energy, mean_f, fmax, pairs, st.nb_j, st.nb_sx, st.nb_sy, dx0,
+            (status, done, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0,
              dy0) = fire.fire_steps(
-                st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.nb_j, st.nb_sx,
-                st.nb_sy, dx0, dy0, st.L, spec.k_n, spec.integration.skin, fire_state,
+                st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.pairs, st.shift,
+                dx0, dy0, st.L, spec.k_n, spec.integration.skin, fire_state,
                 r.fire_dt_max * self.h, n, r.force_tolerance, r.unjammed_energy, st.rebuilds)
             self.steps_fire += done
             self._report("fire", self.steps_fire / r.fire_max_steps)

@@ -85,10 +85,10 @@ def test_reference_separations_match_positions():
     state = State.from_arrays(pos, np.full(40, 0.8), L)
     m = state.nb_start[-1]
     dx0, dy0 = np.empty(m), np.empty(m)
-    contact.reference_separations(state.x, state.y, state.L, state.nb_start, state.nb_j,
-                                  state.nb_sx, state.nb_sy, dx0, dy0)
-    i = np.repeat(np.arange(40), np.diff(state.nb_start))
-    j = state.nb_j[:m]
+    contact.reference_separations(state.x, state.y, state.L, state.nb_start, state.pairs,
+                                  state.shift, dx0, dy0)
+    i, j = state.pairs[:, :m].astype(np.int64)
+    assert np.array_equal(i, np.repeat(np.arange(40), np.diff(state.nb_start)))  # CSR order
     d = np.stack([state.x[i] - state.x[j], state.y[i] - state.y[j]])
     d -= L * np.rint(d / L)  # minimum image: unique in this box
     assert m > 0 and np.allclose(np.stack([dx0, dy0]), d, rtol=0, atol=1e-12)

@@ -11,121 +11,104 @@ from numba import njit
 
 
 @njit(cache=True)
-def pair_forces(x, y, vx, vy, R, s, L, k_n, eta_n, nb_start, nb_j, nb_sx, nb_sy, fx, fy):
+def pair_forces(x, y, vx, vy, R, s, L, k_n, eta_n, nb_start, pairs, shift, fx, fy):
     """Eq. 1 forces added to fx, fy (zero them first). vx, vy: the velocities the dashpot sees.
 
-    Shapes (N,) except the list. Units: k_n m_u/t_u^2, eta_n m_u/t_u, lengths l_u."""
-    n = x.shape[0]
-    for i in range(n):
-        xi = x[i]
-        yi = y[i]
-        vxi = vx[i]
-        vyi = vy[i]
-        Ri = R[i]
-        fxi = 0.0
-        fyi = 0.0
-        for k in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[k]
-            dx = xi - x[j] + nb_sx[k] * L
-            dy = yi - y[j] + nb_sy[k] * L
-            # Branch-free: about half of the listed pairs touch, so a branch mispredicts often;
-            # computing every pair and selecting the force is faster (benchmarks/kernel.py).
-            d = math.sqrt(dx * dx + dy * dy)
-            delta = s * (Ri + R[j]) - d
-            inv_d = 1.0 / d
-            nx = dx * inv_d
-            ny = dy * inv_d
-            vn = (vxi - vx[j]) * nx + (vyi - vy[j]) * ny
-            fn = k_n * delta - eta_n * vn
-            fn = fn if delta > 0.0 else 0.0
-            fxi += fn * nx
-            fyi += fn * ny
-            fx[j] -= fn * nx
-            fy[j] -= fn * ny
-        fx[i] += fxi
-        fy[i] += fyi
+    Shapes (N,) except the list (kernel.neighbors). Units: k_n m_u/t_u^2, eta_n m_u/t_u, l_u."""
+    n_pairs = nb_start[x.shape[0]]
+    ii = pairs[0]
+    jj = pairs[1]
+    sx = shift[0]
+    sy = shift[1]
+    for k in range(n_pairs):
+        i = ii[k]
+        j = jj[k]
+        dx = x[i] - x[j] + sx[k] * L
+        dy = y[i] - y[j] + sy[k] * L
+        # Branch-free: about a third of the listed pairs do not touch, so a branch mispredicts
+        # often; computing every pair and selecting the force is faster (benchmarks/kernel.py).
+        d = math.sqrt(dx * dx + dy * dy)
+        delta = s * (R[i] + R[j]) - d
+        inv_d = 1.0 / d
+        vn = ((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy) * inv_d
+        fn = k_n * delta - eta_n * vn
+        c = fn * inv_d if delta > 0.0 else 0.0
+        fx[i] += c * dx
+        fy[i] += c * dy
+        fx[j] -= c * dx
+        fy[j] -= c * dy
 
 
 @njit(cache=True)
-def contact_stats(x, y, R, s, L, k_n, nb_start, nb_j, nb_sx, nb_sy, n_contacts):
+def contact_stats(x, y, R, s, L, k_n, nb_start, pairs, shift, n_contacts):
     """Static contact measures of the current configuration.
 
     Fills n_contacts (N,) int64 with each particle's number of overlaps (a self-image bond counts
     twice, as it touches two images). Returns (contacts, elastic_energy, max_overlap, virial):
     contacts = number of overlapping pairs, elastic energy = sum k_n delta^2 / 2 (m_u l_u^2/t_u^2),
     virial = sum |x_ij| k_n delta, so that the static pressure is virial / (2 L^2)."""
-    n = x.shape[0]
     n_contacts[:] = 0
-    pairs = 0
+    n_found = 0
     energy = 0.0
     dmax = 0.0
     virial = 0.0
-    for i in range(n):
-        for k in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[k]
-            dx = x[i] - x[j] + nb_sx[k] * L
-            dy = y[i] - y[j] + nb_sy[k] * L
-            d2 = dx * dx + dy * dy
-            sig = s * (R[i] + R[j])
-            if d2 < sig * sig:
-                d = math.sqrt(d2)
-                delta = sig - d
-                pairs += 1
-                energy += 0.5 * k_n * delta * delta
-                virial += d * k_n * delta
-                if delta > dmax:
-                    dmax = delta
-                n_contacts[i] += 1
-                n_contacts[j] += 1
-    return pairs, energy, dmax, virial
+    for k in range(nb_start[x.shape[0]]):
+        i = pairs[0, k]
+        j = pairs[1, k]
+        dx = x[i] - x[j] + shift[0, k] * L
+        dy = y[i] - y[j] + shift[1, k] * L
+        d2 = dx * dx + dy * dy
+        sig = s * (R[i] + R[j])
+        if d2 < sig * sig:
+            d = math.sqrt(d2)
+            delta = sig - d
+            n_found += 1
+            energy += 0.5 * k_n * delta * delta
+            virial += d * k_n * delta
+            dmax = max(dmax, delta)
+            n_contacts[i] += 1
+            n_contacts[j] += 1
+    return n_found, energy, dmax, virial
 
 
 @njit(cache=True)
-def elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, nb_j, fx, fy):
+def elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy):
     """Harmonic (elastic only) forces for FIRE, positions given as reference + displacement.
 
     dx0, dy0: per-pair reference separations (list order), ux, uy: (N,) displacements since the
     reference; the separation is dx0 + (u_i - u_j), so its round-off is ~eps |x_ij|, not eps L.
     Fills fx, fy and returns (elastic_energy, sum of contact forces, number of contacts)."""
-    n = ux.shape[0]
     fx[:] = 0.0
     fy[:] = 0.0
     energy = 0.0
     fsum = 0.0
-    pairs = 0
-    for i in range(n):
-        uxi = ux[i]
-        uyi = uy[i]
-        Ri = R[i]
-        fxi = 0.0
-        fyi = 0.0
-        for k in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[k]
-            dx = dx0[k] + (uxi - ux[j])
-            dy = dy0[k] + (uyi - uy[j])
-            d2 = dx * dx + dy * dy
-            sig = Ri + R[j]
-            if d2 < sig * sig:
-                d = math.sqrt(d2)
-                delta = sig - d
-                fn = k_n * delta
-                energy += 0.5 * fn * delta
-                fsum += fn
-                pairs += 1
-                fxi += fn * dx / d
-                fyi += fn * dy / d
-                fx[j] -= fn * dx / d
-                fy[j] -= fn * dy / d
-        fx[i] += fxi
-        fy[i] += fyi
-    return energy, fsum, pairs
+    n_found = 0
+    for k in range(nb_start[ux.shape[0]]):
+        i = pairs[0, k]
+        j = pairs[1, k]
+        dx = dx0[k] + (ux[i] - ux[j])
+        dy = dy0[k] + (uy[i] - uy[j])
+        d2 = dx * dx + dy * dy
+        sig = R[i] + R[j]
+        if d2 < sig * sig:
+            d = math.sqrt(d2)
+            fn = k_n * (sig - d)
+            energy += 0.5 * fn * (sig - d)
+            fsum += fn
+            n_found += 1
+            c = fn / d
+            fx[i] += c * dx
+            fy[i] += c * dy
+            fx[j] -= c * dx
+            fy[j] -= c * dy
+    return energy, fsum, n_found
 
 
 @njit(cache=True)
-def reference_separations(x, y, L, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0):
+def reference_separations(x, y, L, nb_start, pairs, shift, dx0, dy0):
     """dx0[k], dy0[k] = x_i - x_j + shift * L for every listed pair (FIRE's reference)."""
-    for i in range(x.shape[0]):
-        for k in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[k]
-            dx0[k] = x[i] - x[j] + nb_sx[k] * L
-            dy0[k] = y[i] - y[j] + nb_sy[k] * L
+    for k in range(nb_start[x.shape[0]]):
+        i = pairs[0, k]
+        j = pairs[1, k]
+        dx0[k] = x[i] - x[j] + shift[0, k] * L
+        dy0[k] = y[i] - y[j] + shift[1, k] * L

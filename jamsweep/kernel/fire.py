@@ -44,27 +44,26 @@ def fold_displacements(x, y, P):
 
 
 @njit(cache=True)
-def fire_prepare(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, L, skin):
+def fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin):
     """Fold u into x, rebuild the list at s = 1 and compute its reference separations.
 
-    Returns (nb_j, nb_sx, nb_sy, dx0, dy0)."""
+    Returns (pairs, shift, dx0, dy0)."""
     fold_displacements(x, y, P)
-    nb_j, nb_sx, nb_sy = rebuild(x, y, L, R, 1.0, skin, xb, yb, P, ids, nb_start, nb_j, nb_sx,
-                                 nb_sy)
-    dx0 = np.empty(nb_j.shape[0], np.float64)
-    dy0 = np.empty(nb_j.shape[0], np.float64)
-    reference_separations(x, y, L, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0)
-    return nb_j, nb_sx, nb_sy, dx0, dy0
+    pairs, shift = rebuild(x, y, L, R, 1.0, skin, xb, yb, P, ids, nb_start, pairs, shift)
+    dx0 = np.empty(pairs.shape[1], np.float64)
+    dy0 = np.empty(pairs.shape[1], np.float64)
+    reference_separations(x, y, L, nb_start, pairs, shift, dx0, dy0)
+    return pairs, shift, dx0, dy0
 
 
 @njit(cache=True)
-def fire_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0, L, k_n, skin,
+def fire_steps(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, dx0, dy0, L, k_n, skin,
                fire_state, dt_max, n_steps, tolerance, energy_floor, counters):
     """Up to n_steps FIRE iterations at fixed diameters (s = 1), from state with u = 0 or as left.
 
     fire_state: (3,) [dt, alpha, n_positive] (in/out). dx0/dy0 must match the current list
     (from `fire_prepare`). Returns
-    (status, steps_done, energy, mean_contact_force, max_force, contacts, nb_j, nb_sx, nb_sy, dx0, dy0).
+    (status, steps_done, energy, mean_contact_force, max_force, contacts, pairs, shift, dx0, dy0).
     status: FIRE_CONVERGED when max|F_i| < tolerance * mean contact force, FIRE_UNJAMMED when no
     contact is left or the elastic energy per particle / k_n < energy_floor."""
     n = x.shape[0]
@@ -78,7 +77,7 @@ def fire_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0, 
     dt = fire_state[0]
     alpha = fire_state[1]
     n_pos = int(fire_state[2])
-    energy, fsum, pairs = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, nb_j, fx, fy)
+    energy, fsum, contacts = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy)
     status = FIRE_RUNNING
     fmax = 0.0
     done = 0
@@ -97,10 +96,10 @@ def fire_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0, 
         if not math.isfinite(energy + f2 + v2):
             status = FIRE_NONFINITE
             break
-        if pairs == 0 or energy / (n * k_n) < energy_floor:
+        if contacts == 0 or energy / (n * k_n) < energy_floor:
             status = FIRE_UNJAMMED
             break
-        if fmax < tolerance * fsum / pairs:
+        if fmax < tolerance * fsum / contacts:
             status = FIRE_CONVERGED
             break
         if done == n_steps:
@@ -133,15 +132,15 @@ def fire_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, dx0, dy0, 
             uy[i] += dt * vy[i]
         done += 1
         if _u_exceeds(ux, uy, skin):
-            nb_j, nb_sx, nb_sy, dx0, dy0 = fire_prepare(x, y, R, P, ids, xb, yb, nb_start, nb_j,
-                                                        nb_sx, nb_sy, L, skin)
+            pairs, shift, dx0, dy0 = fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift,
+                                                  L, skin)
             counters[0] += 1
-        energy, fsum, pairs = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, nb_j, fx, fy)
+        energy, fsum, contacts = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy)
     fire_state[0] = dt
     fire_state[1] = alpha
     fire_state[2] = n_pos
-    mean_f = fsum / pairs if pairs > 0 else 0.0
-    return status, done, energy, mean_f, fmax, pairs, nb_j, nb_sx, nb_sy, dx0, dy0
+    mean_f = fsum / contacts if contacts > 0 else 0.0
+    return status, done, energy, mean_f, fmax, contacts, pairs, shift, dx0, dy0
 
 
 @njit(cache=True)

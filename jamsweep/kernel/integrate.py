@@ -38,15 +38,15 @@ def growth_scale(step, n_growth, growth_rate, initial_fraction, h):
 
 
 @njit(cache=True)
-def md_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, s_build, L, k_n, eta_n, h,
-             skin, step0, n_steps, n_growth, growth_rate, initial_fraction, counters):
+def md_steps(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, s_build, L, k_n, eta_n, h, skin,
+             step0, n_steps, n_growth, growth_rate, initial_fraction, counters):
     """Advance n_steps from step0. On entry and exit P[VX], P[VY] hold full-step velocities and
     P[FX], P[FY] the forces of the current state.
 
     Inside the chunk the two half kicks of consecutive steps are fused into the drift loop (same
     arithmetic, so the result does not depend on how a run is cut into chunks).
     s_build: (1,) scale at the last list build (in/out); counters: (1,) rebuild count (in/out).
-    Returns (status, nb_j, nb_sx, nb_sy); the list arrays may have been reallocated."""
+    Returns (status, pairs, shift); the list arrays may have been reallocated."""
     n = x.shape[0]
     vx = P[VX]
     vy = P[VY]
@@ -92,19 +92,18 @@ def md_steps(x, y, R, P, ids, xb, yb, nb_start, nb_j, nb_sx, nb_sy, s_build, L, 
                 d2max = d2
         # 2 max|disp| + 2 growth of R_max since the build >= skin: a contact could be missed
         if not (d2max <= 1e300):  # non-finite positions: stop before any cell indexing
-            return STATUS_NONFINITE, nb_j, nb_sx, nb_sy
+            return STATUS_NONFINITE, pairs, shift
         if 2.0 * math.sqrt(d2max) + 2.0 * (s_new - s_build[0]) * rmax >= skin:
-            nb_j, nb_sx, nb_sy = rebuild(x, y, L, R, s_new, skin, xb, yb, P, ids, nb_start, nb_j,
-                                         nb_sx, nb_sy)
+            pairs, shift = rebuild(x, y, L, R, s_new, skin, xb, yb, P, ids, nb_start, pairs, shift)
             s_build[0] = s_new
             counters[0] += 1
-        pair_forces(x, y, vpx, vpy, R, s_new, L, k_n, eta_n, nb_start, nb_j, nb_sx, nb_sy, fx, fy)
+        pair_forces(x, y, vpx, vpy, R, s_new, L, k_n, eta_n, nb_start, pairs, shift, fx, fy)
     s_end = growth_scale(step0 + n_steps, n_growth, growth_rate, initial_fraction, h)
     c_end = half_h / (s_end * s_end)
     for i in range(n):
         vx[i] += c_end * fx[i] * inv_m[i]
         vy[i] += c_end * fy[i] * inv_m[i]
-    return STATUS_OK, nb_j, nb_sx, nb_sy
+    return STATUS_OK, pairs, shift
 
 
 @njit(cache=True)

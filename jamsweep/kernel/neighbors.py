@@ -1,9 +1,12 @@
 """Cell list + Verlet list with a skin, for a periodic square box of side L.
 
-The Verlet list is a half list in CSR form: pairs (i, j) with j >= i stored at
-nb_j[nb_start[i]:nb_start[i+1]], each with an integer image shift (nb_sx, nb_sy) so that the
-separation is x_i - x_j + nb_sx * L. A pair is listed when its distance at build time is below
-s_b (R_i + R_j) + skin (per-pair cutoff), s_b the growth scale at build time.
+The Verlet list is a half list of pairs k = 0 .. nb_start[N]-1: pairs[0, k] = i <= pairs[1, k] = j
+(uint32, sorted by i, so nb_start is also its CSR index), each with an integer image shift
+shift[:, k] (int8) so that the separation is x_i - x_j + shift[0, k] * L. Pair loops run flat over
+k: about 2.7 pairs per particle in a dense packing make per-particle inner loops too short, and
+unsigned indices spare numba's negative-index wraparound test (measured: -35 % force time).
+A pair is listed when its distance at build time is below s_b (R_i + R_j) + skin (per-pair cutoff),
+s_b the growth scale at build time.
 
 Validity (never miss a contact): between builds a pair's distance shrinks by at most
 disp_i + disp_j and its contact distance grows by (s - s_b)(R_i + R_j), so the list is rebuilt
@@ -20,18 +23,21 @@ from numba import njit
 
 
 @njit(cache=True)
+def _wrap(v, L):
+    if 0.0 <= v < L:
+        return v
+    v -= L * math.floor(v / L)
+    if v >= L:  # floor rounding at the upper edge
+        v -= L
+    return v + L if v < 0.0 else v
+
+
+@njit(cache=True)
 def wrap_positions(x, y, L):
     """Map positions into [0, L) in place. x, y: (N,) float64."""
     for i in range(x.shape[0]):
-        for a in (x, y):
-            v = a[i]
-            if v < 0.0 or v >= L:
-                v -= L * math.floor(v / L)
-                if v >= L:
-                    v -= L
-                if v < 0.0:
-                    v += L
-                a[i] = v
+        x[i] = _wrap(x[i], L)
+        y[i] = _wrap(y[i], L)
 
 
 @njit(cache=True)
@@ -75,20 +81,15 @@ def permute(a, perm, tmp):
 
 
 @njit(cache=True)
-def _grow(arr, new_cap):
-    out = np.empty(new_cap, arr.dtype)
-    out[: arr.shape[0]] = arr
-    return out
-
-
-@njit(cache=True)
-def build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, nb_j, nb_sx, nb_sy):
+def build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift):
     """Half Verlet list from particles already sorted by cell (nc >= 3 per side).
 
-    Returns (nb_j, nb_sx, nb_sy), reallocated when they were too small; nb_start is filled."""
+    Fills nb_start and as many pairs as fit; returns the number of pairs found (if it exceeds
+    the arrays' length the caller must enlarge them and call again). The arrays are never
+    reassigned inside the loop: that would cost numba a reference-count update per pair."""
     n = x.shape[0]
     half = 0.5 * L
-    cap = nb_j.shape[0]
+    cap = pairs.shape[1]
     k = 0
     for i in range(n):
         nb_start[i] = k
@@ -118,28 +119,27 @@ def build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, nb_j, nb_sx
                     dy += sy * L
                     cut = ri + s_b * R[j]
                     if dx * dx + dy * dy < cut * cut:
-                        if k == cap:
-                            cap = 2 * cap + 16
-                            nb_j = _grow(nb_j, cap)
-                            nb_sx = _grow(nb_sx, cap)
-                            nb_sy = _grow(nb_sy, cap)
-                        nb_j[k] = j
-                        nb_sx[k] = sx
-                        nb_sy[k] = sy
+                        if k < cap:
+                            pairs[0, k] = i
+                            pairs[1, k] = j
+                            shift[0, k] = sx
+                            shift[1, k] = sy
                         k += 1
     nb_start[n] = k
-    return nb_j, nb_sx, nb_sy
+    return k
 
 
 @njit(cache=True)
-def build_image_list(x, y, R, L, s_b, skin, nb_start, nb_j, nb_sx, nb_sy):
-    """Half Verlet list over all pairs and all periodic images (tiny boxes). O(N^2 images^2)."""
+def build_image_list(x, y, R, L, s_b, skin, nb_start, pairs, shift):
+    """Half Verlet list over all pairs and all periodic images (tiny boxes). O(N^2 images^2).
+
+    Same contract as build_cell_list: returns the number of pairs found."""
     n = x.shape[0]
     rmax = 0.0
     for i in range(n):
         rmax = max(rmax, R[i])
     nimg = int(math.ceil((2.0 * s_b * rmax + skin) / L)) + 1
-    cap = nb_j.shape[0]
+    cap = pairs.shape[1]
     k = 0
     for i in range(n):
         nb_start[i] = k
@@ -152,33 +152,30 @@ def build_image_list(x, y, R, L, s_b, skin, nb_start, nb_j, nb_sx, nb_sy):
                     dx = x[i] - x[j] + sx * L
                     dy = y[i] - y[j] + sy * L
                     if dx * dx + dy * dy < cut * cut:
-                        if k == cap:
-                            cap = 2 * cap + 16
-                            nb_j = _grow(nb_j, cap)
-                            nb_sx = _grow(nb_sx, cap)
-                            nb_sy = _grow(nb_sy, cap)
-                        nb_j[k] = j
-                        nb_sx[k] = sx
-                        nb_sy[k] = sy
+                        if k < cap:
+                            pairs[0, k] = i
+                            pairs[1, k] = j
+                            shift[0, k] = sx
+                            shift[1, k] = sy
                         k += 1
     nb_start[n] = k
-    return nb_j, nb_sx, nb_sy
+    return k
 
 
 @njit(cache=True)
-def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, nb_j, nb_sx,
-            nb_sy):
+def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, pairs, shift):
     """Wrap, sort by cell, permute every per-particle array, rebuild the list, store xb, yb.
 
     particle_arrays: (K, N) float64 view of the arrays that move with particles (velocities,
     forces, masses, ...; x, y and R are permuted separately); id_array: (N,) int64.
-    Returns the (possibly reallocated) list arrays."""
+    Returns the (possibly reallocated) (pairs, shift)."""
     n = x.shape[0]
     wrap_positions(x, y, L)
     rmax = 0.0
     for i in range(n):
         rmax = max(rmax, R[i])
     nc = cells_per_side(L, 2.0 * s_b * rmax + skin)
+    cell_start = np.zeros(1, np.int64)
     if nc >= 3:
         perm, cell_start = cell_order(x, y, L, nc)
         tmp = np.empty(n, np.float64)
@@ -189,13 +186,19 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
             permute(particle_arrays[a], perm, tmp)
         itmp = np.empty(n, np.int64)
         permute(id_array, perm, itmp)
-        nb_j, nb_sx, nb_sy = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start,
-                                             nb_j, nb_sx, nb_sy)
-    else:
-        nb_j, nb_sx, nb_sy = build_image_list(x, y, R, L, s_b, skin, nb_start, nb_j, nb_sx, nb_sy)
+    while True:
+        if nc >= 3:
+            k = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
+        else:
+            k = build_image_list(x, y, R, L, s_b, skin, nb_start, pairs, shift)
+        if k <= pairs.shape[1]:
+            break
+        cap = k + k // 4 + 16  # room to grow before the next reallocation
+        pairs = np.empty((2, cap), pairs.dtype)
+        shift = np.empty((2, cap), shift.dtype)
     xb[:] = x
     yb[:] = y
-    return nb_j, nb_sx, nb_sy
+    return pairs, shift
 
 
 @njit(cache=True)
