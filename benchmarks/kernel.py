@@ -1,10 +1,12 @@
 """Kernel speed: particle-steps per second on one core, growth phase and dense relaxation.
 
-    python benchmarks/kernel.py                    # N = 1024 4096 16384 65536
-    python benchmarks/kernel.py --sizes 1024 4096 --relax-steps 20000 --lammps
+    python benchmarks/kernel.py                    # N = 1024 4096 16384 32768 65536
+    python benchmarks/kernel.py --lammps 4096 32768 # LAMMPS side by side at these N
+    python benchmarks/kernel.py --sizes 1024 4096 --relax-steps 20000
 
 Protocol: rho = 1.4, phi = 0.86, seed 1, RSA start, the report's numerics (dt = t_c/100, g_r = 0.04,
-k_n = 1e4, eta_n = 1). Each size runs in its own process (fresh peak-RSS reading, NUMBA_NUM_THREADS=1);
+k_n = 1e4, eta_n = 1). Each size runs in its own process (fresh peak-RSS reading,
+NUMBA_NUM_THREADS=1);
 compilation is done once beforehand and reported separately. With --lammps, LAMMPS runs the same
 protocol from the same initial positions in the same benchmark run (pip install .[bench]).
 """
@@ -25,8 +27,9 @@ def _spec(n: int):
     from jamsweep.config import parse_config
     from jamsweep.grid import expand_grid
 
-    cfg = parse_config({"system": {"n_particles": n}, "grid": {"rho": [1.4], "phi": [0.86],
-                                                                "seeds": [1]}})
+    cfg = parse_config(
+        {"system": {"n_particles": n}, "grid": {"rho": [1.4], "phi": [0.86], "seeds": [1]}}
+    )
     return expand_grid(cfg)[0]
 
 
@@ -34,6 +37,7 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
     """Time growth and `relax_steps` of damped relaxation for one N (call in a fresh process)."""
     from jamsweep.protocol import Scene
 
+    warm_up()  # compile time is never inside the timed phases
     spec = _spec(n)
     scene = Scene(spec)
     t = time.perf_counter()
@@ -51,9 +55,15 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
         done += k
     t_relax = time.perf_counter() - t
     row = dict(
-        n=n, init_s=t_init, growth_steps=scene.n_growth, growth_s=t_grow,
-        growth_rate=n * scene.n_growth / t_grow, relax_steps=relax_steps, relax_s=t_relax,
-        relax_rate=n * relax_steps / t_relax, rebuilds_growth=rebuilds_grow,
+        n=n,
+        init_s=t_init,
+        growth_steps=scene.n_growth,
+        growth_s=t_grow,
+        growth_rate=n * scene.n_growth / t_grow,
+        relax_steps=relax_steps,
+        relax_s=t_relax,
+        relax_rate=n * relax_steps / t_relax,
+        rebuilds_growth=rebuilds_grow,
         rebuilds_relax=int(st.rebuilds[0]) - rebuilds_grow,
         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     )
@@ -63,11 +73,19 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
 
         if lammps_available():
             pos = scene.initial_positions
-            out = run_lammps(pos[:, 0], pos[:, 1], scene.diameters, spec.box_length,
-                             k_n=spec.k_n, eta_n=spec.eta_n, dt=spec.h,
-                             growth_rate=spec.growth_rate,
-                             initial_fraction=spec.initial_fraction,
-                             n_growth=scene.n_growth, n_relax=relax_steps)
+            out = run_lammps(
+                pos[:, 0],
+                pos[:, 1],
+                scene.diameters,
+                spec.box_length,
+                k_n=spec.k_n,
+                eta_n=spec.eta_n,
+                dt=spec.h,
+                growth_rate=spec.growth_rate,
+                initial_fraction=spec.initial_fraction,
+                n_growth=scene.n_growth,
+                n_relax=relax_steps,
+            )
             row["lammps_growth_rate"] = n * out["steps_growth"] / out["wall_growth"]
             row["lammps_relax_rate"] = n * out["steps_relax"] / out["wall_relax"]
     return row
@@ -78,65 +96,92 @@ def warm_up() -> float:
     from jamsweep.protocol import run_scene
 
     t = time.perf_counter()
-    spec = _spec(64).model_copy(update={"relax": _spec(64).relax.model_copy(
-        update={"max_time": 1.0})})
+    spec = _spec(64).model_copy(
+        update={"relax": _spec(64).relax.model_copy(update={"max_time": 1.0})}
+    )
     run_scene(spec)
     return time.perf_counter() - t
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384, 65536])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384, 32768, 65536])
     ap.add_argument("--relax-steps", type=int, default=100_000)
-    ap.add_argument("--lammps", action="store_true", help="time LAMMPS side by side")
+    ap.add_argument(
+        "--lammps",
+        type=int,
+        nargs="*",
+        default=[],
+        metavar="N",
+        help="time LAMMPS side by side at these sizes (pip install .[bench])",
+    )
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--json", type=Path, help="also write the rows as JSON")
     a = ap.parse_args()
     if a.one:
-        print(json.dumps(measure_one(a.one, a.relax_steps, a.lammps)))
+        print(json.dumps(measure_one(a.one, a.relax_steps, a.one in a.lammps)))
         return
     print(f"compile/cache load: {warm_up():.1f} s")
     env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
     rows = []
     for n in a.sizes:
         cmd = [sys.executable, __file__, "--one", str(n), "--relax-steps", str(a.relax_steps)]
-        cmd += ["--lammps"] if a.lammps else []
+        cmd += ["--lammps", *map(str, a.lammps)] if a.lammps else []
         out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
         rows.append(json.loads(out.strip().splitlines()[-1]))
         print_table(rows[-1:], header=len(rows) == 1)
     base = rows[0]["relax_rate"]
-    print("\ncost per particle-step relative to the smallest N (relax): "
-          + ", ".join(f"N={r['n']}: {base / r['relax_rate']:.2f}" for r in rows))
+    print(
+        "\ncost per particle-step relative to the smallest N (relax): "
+        + ", ".join(f"N={r['n']}: {base / r['relax_rate']:.2f}" for r in rows)
+    )
     if a.json:
         a.json.write_text(json.dumps(rows, indent=1))
 
 
 def print_table(rows: list[dict], header: bool = True) -> None:
-    cols = [("N", "n", "{:>7d}"), ("growth steps", "growth_steps", "{:>12d}"),
-            ("growth p-steps/s", "growth_rate", "{:>16.3g}"),
-            ("relax p-steps/s", "relax_rate", "{:>15.3g}"),
-            ("LAMMPS growth", "lammps_growth_rate", "{:>13.3g}"),
-            ("LAMMPS relax", "lammps_relax_rate", "{:>12.3g}"),
-            ("x growth", None, "{:>8}"), ("x relax", None, "{:>7}"),
-            ("rebuilds g/r", None, "{:>12}"), ("peak MB", "peak_rss_mb", "{:>7.0f}")]
+    cols = [
+        ("N", "n", "{:>7d}"),
+        ("growth steps", "growth_steps", "{:>12d}"),
+        ("growth p-steps/s", "growth_rate", "{:>16.3g}"),
+        ("relax p-steps/s", "relax_rate", "{:>15.3g}"),
+        ("LAMMPS growth", "lammps_growth_rate", "{:>13.3g}"),
+        ("LAMMPS relax", "lammps_relax_rate", "{:>12.3g}"),
+        ("x growth", None, "{:>8}"),
+        ("x relax", None, "{:>7}"),
+        ("rebuilds g/r", None, "{:>12}"),
+        ("peak MB", "peak_rss_mb", "{:>7.0f}"),
+    ]
     if header:
         print(" | ".join(c[0] for c in cols))
     for r in rows:
         cells = []
         for name, key, fmt in cols:
             if name == "x growth":
-                v = (f"{r['growth_rate'] / r['lammps_growth_rate']:.2f}"
-                     if "lammps_growth_rate" in r else "-")
+                v = (
+                    f"{r['growth_rate'] / r['lammps_growth_rate']:.2f}"
+                    if "lammps_growth_rate" in r
+                    else "-"
+                )
             elif name == "x relax":
-                v = (f"{r['relax_rate'] / r['lammps_relax_rate']:.2f}"
-                     if "lammps_relax_rate" in r else "-")
+                v = (
+                    f"{r['relax_rate'] / r['lammps_relax_rate']:.2f}"
+                    if "lammps_relax_rate" in r
+                    else "-"
+                )
             elif name == "rebuilds g/r":
                 v = f"{r['rebuilds_growth']}/{r['rebuilds_relax']}"
             else:
                 v = r.get(key)
-            cells.append(fmt.format(v) if v is not None and key else
-                         (fmt.format(v) if not key else fmt.replace("d", "").replace(".3g", "")
-                          .replace(".0f", "").format("-")))
+            cells.append(
+                fmt.format(v)
+                if v is not None and key
+                else (
+                    fmt.format(v)
+                    if not key
+                    else fmt.replace("d", "").replace(".3g", "").replace(".0f", "").format("-")
+                )
+            )
         print(" | ".join(cells))
 
 

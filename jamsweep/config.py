@@ -113,30 +113,42 @@ class Growth(_Model):
 class Integration(_Model):
     dt_fraction: float = Field(default=0.01, gt=0, le=0.5, description="h / t_c(S-S)")
     skin: float = Field(default=0.2, gt=0, le=2.0, description="Verlet-list skin, l_u")
-    check_interval: int = Field(default=100, ge=1, le=100_000,
-                                description="steps between stop/failure checks")
-    max_overlap_fraction: float = Field(default=0.5, gt=0, le=2.0,
-                                        description="fail if max overlap > this * sigma_S(t)")
+    check_interval: int = Field(
+        default=100, ge=1, le=100_000, description="steps between stop/failure checks"
+    )
+    max_overlap_fraction: float = Field(
+        default=0.5, gt=0, le=2.0, description="fail if max overlap > this * sigma_S(t)"
+    )
 
 
 class Relax(_Model):
     method: Literal["damped", "fire", "hybrid"] = "damped"
-    ke_threshold: float = Field(default=1.0e-10, gt=0, description="stop when K_p below, m_u l_u^2/t_u^2")
+    ke_threshold: float = Field(
+        default=1.0e-10, gt=0, description="stop when K_p below, m_u l_u^2/t_u^2"
+    )
     ke_measure: Literal["all", "network"] = Field(
         default="network",
-        description="K_p over all particles (report) or over those in contact (ignores free rattlers)")
+        description="K_p over all particles (report) or those in contact (free rattlers ignored)",
+    )
     max_time: float = Field(default=500.0, gt=0, description="relaxation cap, t_u")
     damped_time: float = Field(default=16.0, ge=0, description="hybrid: damped phase, t_u")
-    force_tolerance: float = Field(default=1.0e-10, gt=0, description="FIRE: max|F_i| / mean contact force")
-    fire_dt_max: float = Field(default=2.0, gt=0, le=10.0, description="FIRE max step, in units of h")
+    force_tolerance: float = Field(
+        default=1.0e-10, gt=0, description="FIRE: max|F_i| / mean contact force"
+    )
+    fire_dt_max: float = Field(
+        default=2.0, gt=0, le=10.0, description="FIRE max step, in units of h"
+    )
     fire_max_steps: int = Field(default=2_000_000, ge=1)
     early_stop_unjammed: bool = True
-    unjammed_min_time: float = Field(default=16.0, ge=0,
-                                     description="damped: earliest unjammed verdict, t_u after growth")
-    unjammed_ratio: float = Field(default=1.0, gt=0,
-                                  description="damped: unjammed if U_p <= ratio * K_p (3 checks running)")
-    unjammed_energy: float = Field(default=1.0e-16, gt=0,
-                                   description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)")
+    unjammed_min_time: float = Field(
+        default=16.0, ge=0, description="damped: earliest unjammed verdict, t_u after growth"
+    )
+    unjammed_ratio: float = Field(
+        default=1.0, gt=0, description="damped: unjammed if U_p <= ratio * K_p (3 checks running)"
+    )
+    unjammed_energy: float = Field(
+        default=1.0e-16, gt=0, description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)"
+    )
 
 
 class Record(_Model):
@@ -169,7 +181,9 @@ class Config(_Model):
 def _format_error(path: Path, err: ValidationError) -> str:
     lines = [f"{path}: invalid configuration ({err.error_count()} error(s))"]
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"] if not str(p).startswith(("list[", "Range", "function")))
+        loc = ".".join(
+            str(p) for p in e["loc"] if not str(p).startswith(("list[", "Range", "function"))
+        )
         got = e.get("input")
         got_txt = "" if isinstance(got, dict) else f" (got {got!r})"
         lines.append(f"  {loc or '<top level>'}: {e['msg']}{got_txt}")
@@ -182,7 +196,9 @@ def parse_config(data: object, source: Path | str = "<config>") -> Config:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"{source}: top level must be a mapping of keys, got {type(data).__name__}")
+        raise ConfigError(
+            f"{source}: top level must be a mapping of keys, got {type(data).__name__}"
+        )
     try:
         return Config.model_validate(data)
     except ValidationError as err:

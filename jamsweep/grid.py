@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-from functools import cached_property
 
 from pydantic import BaseModel, ConfigDict
 
@@ -42,17 +41,17 @@ class RunSpec(BaseModel):
         """The parameters that define the result (everything except recording options)."""
         return self.model_dump(mode="json", exclude={"series_interval"})
 
-    @cached_property
+    @property
     def run_id(self) -> str:
         blob = json.dumps(self.identity(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
-    @cached_property
+    @property
     def sample_entropy(self) -> list[int]:
         """Seed material for numpy's SeedSequence: the sample, not the target phi."""
         key = json.dumps([self.seed, self.rho, self.n_particles, self.init], separators=(",", ":"))
         digest = hashlib.sha256(key.encode()).digest()
-        return [int.from_bytes(digest[k:k + 4], "little") for k in range(0, 32, 4)]
+        return [int.from_bytes(digest[k : k + 4], "little") for k in range(0, 32, 4)]
 
     # derived numbers (units.py holds the formulas)
     @property
@@ -72,17 +71,21 @@ class RunSpec(BaseModel):
         return int(self.relax.max_time / self.h) + 1
 
     def contact_times(self) -> dict[str, float]:
-        return {p: units.contact_time(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
-                for p in units.PAIR_TYPES}
+        return {
+            p: units.contact_time(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
+            for p in units.PAIR_TYPES
+        }
 
     def restitutions(self) -> dict[str, float]:
-        return {p: units.restitution(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
-                for p in units.PAIR_TYPES}
+        return {
+            p: units.restitution(self.k_n, self.eta_n, units.pair_mass(self.rho, p))
+            for p in units.PAIR_TYPES
+        }
 
     def estimated_particle_steps(self) -> int:
         """Cost estimate for `plan`: growth plus a typical relaxation.
 
-        damped: 3e5 steps (observables converged, PHYSICS.md section 5), hybrid: the damped phase plus
+        damped: 3e5 steps (observables converged, PHYSICS.md section 5); hybrid: the damped phase +
         ~2e4 FIRE steps, fire: ~2e4 steps; all capped by relax.max_time.
         """
         r = self.relax

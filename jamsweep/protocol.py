@@ -70,9 +70,15 @@ class State:
         self.n_contacts = np.zeros(n, np.int64)
 
     @classmethod
-    def from_arrays(cls, positions: np.ndarray, diameters: np.ndarray, L: float,
-                    velocities: np.ndarray | None = None, skin: float = 0.2,
-                    s: float = 1.0) -> State:
+    def from_arrays(
+        cls,
+        positions: np.ndarray,
+        diameters: np.ndarray,
+        L: float,
+        velocities: np.ndarray | None = None,
+        skin: float = 0.2,
+        s: float = 1.0,
+    ) -> State:
         """A state at growth scale s from (N, 2) positions, (N,) final diameters, (N, 2)
         velocities (default 0); masses m_i = sigma_i^2. The list is built; forces are not."""
         n = len(diameters)
@@ -81,9 +87,14 @@ class State:
         P[INV_MASS] = 1.0 / P[MASS]
         if velocities is not None:
             P[VX], P[VY] = velocities[:, 0], velocities[:, 1]
-        st = cls(x=np.array(positions[:, 0], float), y=np.array(positions[:, 1], float),
-                 R=0.5 * np.asarray(diameters, float), P=P, ids=np.arange(n, dtype=np.int64),
-                 L=float(L))
+        st = cls(
+            x=np.array(positions[:, 0], float),
+            y=np.array(positions[:, 1], float),
+            R=0.5 * np.asarray(diameters, float),
+            P=P,
+            ids=np.arange(n, dtype=np.int64),
+            L=float(L),
+        )
         st.rebuild(s, skin)
         return st
 
@@ -95,17 +106,60 @@ class State:
         """Eq. 1 forces of the current state (dashpot sees the current velocities)."""
         self.P[FX] = 0.0
         self.P[FY] = 0.0
-        contact.pair_forces(self.x, self.y, self.P[VX], self.P[VY], self.R, s, self.L, k_n, eta_n,
-                            self.nb_start, self.pairs, self.shift, self.P[FX], self.P[FY])
+        contact.pair_forces(
+            self.x,
+            self.y,
+            self.P[VX],
+            self.P[VY],
+            self.R,
+            s,
+            self.L,
+            k_n,
+            eta_n,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+            self.P[FX],
+            self.P[FY],
+        )
 
-    def advance(self, n_steps: int, h: float, k_n: float, eta_n: float, skin: float = 0.2,
-                step0: int = 0, n_growth: int = 0, growth_rate: float = 0.04,
-                initial_fraction: float = 1.0) -> int:
+    def advance(
+        self,
+        n_steps: int,
+        h: float,
+        k_n: float,
+        eta_n: float,
+        skin: float = 0.2,
+        step0: int = 0,
+        n_growth: int = 0,
+        growth_rate: float = 0.04,
+        initial_fraction: float = 1.0,
+    ) -> int:
         """md_steps on this state (fixed diameters unless n_growth > 0). Returns the status."""
         status, self.pairs, self.shift = integrate.md_steps(
-            self.x, self.y, self.R, self.P, self.ids, self.xb, self.yb, self.nb_start, self.pairs,
-            self.shift, self.s_build, self.L, k_n, eta_n, h, skin, step0, n_steps, n_growth,
-            growth_rate, initial_fraction, self.rebuilds)
+            self.x,
+            self.y,
+            self.R,
+            self.P,
+            self.ids,
+            self.xb,
+            self.yb,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+            self.s_build,
+            self.L,
+            k_n,
+            eta_n,
+            h,
+            skin,
+            step0,
+            n_steps,
+            n_growth,
+            growth_rate,
+            initial_fraction,
+            self.rebuilds,
+        )
         return status
 
     def forces_by_id(self) -> np.ndarray:
@@ -113,20 +167,46 @@ class State:
 
     def rebuild(self, s: float, skin: float) -> None:
         self.pairs, self.shift = neighbors.rebuild(
-            self.x, self.y, self.L, self.R, s, skin, self.xb, self.yb, self.P, self.ids,
-            self.nb_start, self.pairs, self.shift)
+            self.x,
+            self.y,
+            self.L,
+            self.R,
+            s,
+            skin,
+            self.xb,
+            self.yb,
+            self.P,
+            self.ids,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+        )
         self.s_build[0] = s
         self.rebuilds[0] += 1
 
     def stats(self, s: float, k_n: float) -> dict:
         pairs, energy, dmax, virial = contact.contact_stats(
-            self.x, self.y, self.R, s, self.L, k_n, self.nb_start, self.pairs, self.shift,
-            self.n_contacts)
+            self.x,
+            self.y,
+            self.R,
+            s,
+            self.L,
+            k_n,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+            self.n_contacts,
+        )
         k_all, k_net = integrate.kinetic_energy(self.P, s, self.n_contacts)
         n = self.n
-        return dict(contacts=pairs, elastic_energy=energy / n, max_overlap=dmax,
-                    pressure=virial / (2.0 * self.L**2), kinetic_energy=k_all / n,
-                    kinetic_energy_network=k_net / n)
+        return dict(
+            contacts=pairs,
+            elastic_energy=energy / n,
+            max_overlap=dmax,
+            pressure=virial / (2.0 * self.L**2),
+            kinetic_energy=k_all / n,
+            kinetic_energy_network=k_net / n,
+        )
 
     def by_id(self, a: np.ndarray) -> np.ndarray:
         out = np.empty_like(a)
@@ -183,12 +263,16 @@ def initial_configuration(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
     placed, tries = 0, 0
     while placed < n:
         batch = rng.random((2, max(4 * n, 4096))) * L
-        placed, used = initial.rsa_place(x, y, r0, placed, batch[0], batch[1], L, nc, count,
-                                         members)
+        placed, used = initial.rsa_place(
+            x, y, r0, placed, batch[0], batch[1], L, nc, count, members
+        )
         tries += used
         if tries > 1000 * n:
-            raise SimulationFailure("init", f"RSA could not place {n} disks at phi(0) = "
-                                    f"{spec.phi * spec.initial_fraction**2:.3f}")
+            raise SimulationFailure(
+                "init",
+                f"RSA could not place {n} disks at phi(0) = "
+                f"{spec.phi * spec.initial_fraction**2:.3f}",
+            )
     pos = np.empty((n, 2))
     pos[order, 0], pos[order, 1] = x, y
     return pos, diam
@@ -203,10 +287,13 @@ class Scene:
         self.h = spec.h
         self.n_growth = spec.n_growth_steps
         self.step = 0
-        self.series: dict[str, list] = {k: [] for k in (
-            "time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contacts")}
-        self.series_every = max(1, round(spec.series_interval / self.h
-                                         / spec.integration.check_interval))
+        self.series: dict[str, list] = {
+            k: []
+            for k in ("time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contacts")
+        }
+        self.series_every = max(
+            1, round(spec.series_interval / self.h / spec.integration.check_interval)
+        )
         self.checks = 0
         self.steps_fire = 0
 
@@ -222,20 +309,33 @@ class Scene:
 
     def scale(self, step: int) -> float:
         s = self.spec
-        return integrate.growth_scale(step, self.n_growth, s.growth_rate, s.initial_fraction,
-                                      self.h)
+        return integrate.growth_scale(
+            step, self.n_growth, s.growth_rate, s.initial_fraction, self.h
+        )
 
     # -- stepping ---------------------------------------------------------------------------
     def _md(self, st: State, n_steps: int) -> dict:
         spec = self.spec
-        status = st.advance(n_steps, self.h, spec.k_n, spec.eta_n, spec.integration.skin,
-                            self.step, self.n_growth, spec.growth_rate, spec.initial_fraction)
+        status = st.advance(
+            n_steps,
+            self.h,
+            spec.k_n,
+            spec.eta_n,
+            spec.integration.skin,
+            self.step,
+            self.n_growth,
+            spec.growth_rate,
+            spec.initial_fraction,
+        )
         self.step += n_steps
         s = self.scale(self.step)
         t = self.step * self.h
         if status != integrate.STATUS_OK or not integrate.all_finite(st.P[:4]):
-            raise SimulationFailure("nonfinite", f"non-finite positions or velocities by t = "
-                                    f"{t:.6g} t_u (step {self.step}); lower dt_fraction")
+            raise SimulationFailure(
+                "nonfinite",
+                f"non-finite positions or velocities by t = "
+                f"{t:.6g} t_u (step {self.step}); lower dt_fraction",
+            )
         m = st.stats(s, spec.k_n)
         self._check_overlap(m, s, t)
         self.checks += 1
@@ -251,15 +351,22 @@ class Scene:
         limit = self.spec.integration.max_overlap_fraction * s / self.spec.rho
         if armed and m["max_overlap"] > limit:
             raise SimulationFailure(
-                "overlap", f"max overlap {m['max_overlap']:.4g} l_u > {limit:.4g} "
+                "overlap",
+                f"max overlap {m['max_overlap']:.4g} l_u > {limit:.4g} "
                 f"(max_overlap_fraction x sigma_S) at t = {t:.6g} t_u (step {self.step}): "
-                "the time step is too large for this packing; lower dt_fraction")
+                "the time step is too large for this packing; lower dt_fraction",
+            )
 
     def _sample(self, t: float, s: float, L: float, m: dict) -> None:
         phi = self.spec.phi * s * s
-        for key, val in (("time", t), ("kinetic_energy", m["kinetic_energy"]),
-                         ("elastic_energy", m["elastic_energy"]), ("phi", phi),
-                         ("pressure", m["pressure"]), ("contacts", m["contacts"])):
+        for key, val in (
+            ("time", t),
+            ("kinetic_energy", m["kinetic_energy"]),
+            ("elastic_energy", m["elastic_energy"]),
+            ("phi", phi),
+            ("pressure", m["pressure"]),
+            ("contacts", m["contacts"]),
+        ):
             self.series[key].append(val)
 
     def _report(self, phase: str, fraction: float) -> None:
@@ -304,19 +411,50 @@ class Scene:
         st.P[VX] = 0.0
         st.P[VY] = 0.0
         st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(
-            st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.pairs, st.shift, st.L,
-            spec.integration.skin)
+            st.x,
+            st.y,
+            st.R,
+            st.P,
+            st.ids,
+            st.xb,
+            st.yb,
+            st.nb_start,
+            st.pairs,
+            st.shift,
+            st.L,
+            spec.integration.skin,
+        )
         st.s_build[0] = 1.0
         fire_state = np.array([self.h, fire.ALPHA_START, 0.0])
         chunk = 10_000
         status = fire.FIRE_RUNNING
         while self.steps_fire < r.fire_max_steps:
             n = min(chunk, r.fire_max_steps - self.steps_fire)
-            (status, done, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0,
-             dy0) = fire.fire_steps(
-                st.x, st.y, st.R, st.P, st.ids, st.xb, st.yb, st.nb_start, st.pairs, st.shift,
-                dx0, dy0, st.L, spec.k_n, spec.integration.skin, fire_state,
-                r.fire_dt_max * self.h, n, r.force_tolerance, r.unjammed_energy, st.rebuilds)
+            (status, done, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0, dy0) = (
+                fire.fire_steps(
+                    st.x,
+                    st.y,
+                    st.R,
+                    st.P,
+                    st.ids,
+                    st.xb,
+                    st.yb,
+                    st.nb_start,
+                    st.pairs,
+                    st.shift,
+                    dx0,
+                    dy0,
+                    st.L,
+                    spec.k_n,
+                    spec.integration.skin,
+                    fire_state,
+                    r.fire_dt_max * self.h,
+                    n,
+                    r.force_tolerance,
+                    r.unjammed_energy,
+                    st.rebuilds,
+                )
+            )
             self.steps_fire += done
             self._report("fire", self.steps_fire / r.fire_max_steps)
             if status != fire.FIRE_RUNNING:
@@ -330,7 +468,8 @@ class Scene:
         m["fire_max_force"] = fmax
         m["fire_mean_contact_force"] = mean_f
         reason = {fire.FIRE_CONVERGED: FORCE_TOLERANCE, fire.FIRE_UNJAMMED: UNJAMMED}.get(
-            status, FIRE_MAX_STEPS)
+            status, FIRE_MAX_STEPS
+        )
         return reason, m
 
     def _relax(self, st: State) -> tuple[str, dict]:
@@ -362,8 +501,12 @@ class Scene:
         nan2 = np.full((n, 2), np.nan)
         ok_state = st is not None and status == "complete"
         return SceneResult(
-            spec=spec, status=status, stop_reason=reason, message=message,
-            box_length=spec.box_length, h=self.h,
+            spec=spec,
+            status=status,
+            stop_reason=reason,
+            message=message,
+            box_length=spec.box_length,
+            h=self.h,
             initial_positions=getattr(self, "initial_positions", nan2),
             diameters=getattr(self, "diameters", np.full(n, np.nan)),
             growth_positions=growth_pos if growth_pos is not None else nan2,

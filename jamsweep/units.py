@@ -36,7 +36,8 @@ def pair_mass(rho: float, pair: str) -> float:
 
 
 def contact_time(k_n: float, eta_n: float, m_ij: float) -> float:
-    """Duration of a binary contact, Eq. 5: t_c = pi / sqrt(k_n/m_ij - eta_0^2), eta_0 = eta_n/(2 m_ij).
+    """Duration of a binary contact, Eq. 5: t_c = pi / sqrt(k_n/m_ij - eta_0^2),
+    eta_0 = eta_n / (2 m_ij).
 
     Raises ValueError for an overdamped pair (no oscillation, no finite t_c).
     """
@@ -66,4 +67,3 @@ def growth_time(growth_rate: float, initial_fraction: float) -> float:
 def growth_steps(growth_rate: float, initial_fraction: float, h: float) -> int:
     """Number of time steps of the growth phase; the last one is cut to land on sigma_L = 1."""
     return max(1, math.ceil(growth_time(growth_rate, initial_fraction) / h - 1e-9))
-

@@ -55,7 +55,7 @@ def _orders(errs):
 
 
 def test_elastic_collision_converges_at_second_order():
-    """eta_n = 0: velocity Verlet; halving h divides the t_c error by ~4, the energy error by more."""
+    """eta_n = 0: velocity Verlet; halving h divides the t_c error by ~4, the e error by more."""
     errs_t, errs_e = [], []
     for frac in (0.04, 0.02, 0.01):
         duration, e, tc, _ = collide("ss", frac, eta_n=0.0)

@@ -112,8 +112,15 @@ def test_demo_and_campaign_configs_load():
 def test_ranges():
     assert Range(start=0.8, stop=0.9, num=3).values() == pytest.approx([0.8, 0.85, 0.9])
     assert Range(start=0.8, stop=0.9, step=0.05).values() == pytest.approx([0.8, 0.85, 0.9])
-    cfg = parse_config({"grid": {"phi": {"start": 0.82, "stop": 0.88, "num": 13},
-                                 "rho": [1.2, 2.4], "seeds": {"start": 1, "stop": 3, "num": 3}}})
+    cfg = parse_config(
+        {
+            "grid": {
+                "phi": {"start": 0.82, "stop": 0.88, "num": 13},
+                "rho": [1.2, 2.4],
+                "seeds": {"start": 1, "stop": 3, "num": 3},
+            }
+        }
+    )
     specs = expand_grid(cfg)
     assert len(specs) == 13 * 2 * 3
     assert {s.phi for s in specs} == {float(f"{0.82 + 0.005 * k:.12g}") for k in range(13)}

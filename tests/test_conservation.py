@@ -1,7 +1,6 @@
 """Momentum conservation once growth stops; energy conservation without damping (drift ~ h^2)."""
 
 import numpy as np
-import pytest
 from conftest import make_spec, random_disks
 
 from jamsweep import units
@@ -40,8 +39,9 @@ def energy_error(dt_fraction: float, t_total: float = 2.0) -> float:
     res = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "fire"}))
     assert res.stop_reason == "force_tolerance"
     rng = np.random.default_rng(4)
-    st = State.from_arrays(res.final_positions, res.diameters, res.box_length,
-                           rng.normal(0, 0.2, (64, 2)))
+    st = State.from_arrays(
+        res.final_positions, res.diameters, res.box_length, rng.normal(0, 0.2, (64, 2))
+    )
     st.compute_forces(1.0, k_n, 0.0)
     h = units.time_step(k_n, 0.0, rho, dt_fraction)
     e0 = energy(st, k_n)

@@ -28,9 +28,13 @@ def brute_force_forces(pos, vel, diam, L, s):
 
 
 @settings(max_examples=60, deadline=None)
-@given(n=st.integers(2, 48).map(lambda k: 2 * (k // 2) if k > 2 else 2),
-       phi=st.floats(0.3, 0.95), rho=st.floats(1.0, 4.0), s=st.floats(0.6, 1.0),
-       seed=st.integers(0, 2**31 - 1))
+@given(
+    n=st.integers(2, 48).map(lambda k: 2 * (k // 2) if k > 2 else 2),
+    phi=st.floats(0.3, 0.95),
+    rho=st.floats(1.0, 4.0),
+    s=st.floats(0.6, 1.0),
+    seed=st.integers(0, 2**31 - 1),
+)
 def test_list_forces_equal_brute_force(n, phi, rho, s, seed):
     """Random overlapping configurations, including tiny boxes (N = 2: a disk sees its own
     images and several images of its neighbour)."""
@@ -64,8 +68,11 @@ def test_self_image_bond_in_a_tiny_box():
 def test_no_contact_missed_along_a_growth_run():
     """Compare the list's contact count with brute force after every 10 steps of a whole growth
     (N = 128, the rebuild test must account for growing radii) and of early relaxation."""
-    spec = make_spec(system={"n_particles": 128}, grid={"phi": [0.88]},
-                     integration={"check_interval": 10, "skin": 0.05})
+    spec = make_spec(
+        system={"n_particles": 128},
+        grid={"phi": [0.88]},
+        integration={"check_interval": 10, "skin": 0.05},
+    )
     scene = Scene(spec)
     state = scene._make_state()
     checks = 0
@@ -85,8 +92,9 @@ def test_reference_separations_match_positions():
     state = State.from_arrays(pos, np.full(40, 0.8), L)
     m = state.nb_start[-1]
     dx0, dy0 = np.empty(m), np.empty(m)
-    contact.reference_separations(state.x, state.y, state.L, state.nb_start, state.pairs,
-                                  state.shift, dx0, dy0)
+    contact.reference_separations(
+        state.x, state.y, state.L, state.nb_start, state.pairs, state.shift, dx0, dy0
+    )
     i, j = state.pairs[:, :m].astype(np.int64)
     assert np.array_equal(i, np.repeat(np.arange(40), np.diff(state.nb_start)))  # CSR order
     d = np.stack([state.x[i] - state.x[j], state.y[i] - state.y[j]])

@@ -27,8 +27,11 @@ def test_bitwise_reproducible_from_seed():
     a, b = run_scene(spec), run_scene(spec)
     assert np.array_equal(a.final_positions, b.final_positions)
     assert np.array_equal(a.growth_velocities, b.growth_velocities)
-    other = run_scene(make_spec(grid={"phi": [0.88], "seeds": [2]},
-                                relax={"method": "hybrid", "damped_time": 2.0}))
+    other = run_scene(
+        make_spec(
+            grid={"phi": [0.88], "seeds": [2]}, relax={"method": "hybrid", "damped_time": 2.0}
+        )
+    )
     assert not np.array_equal(a.initial_positions, other.initial_positions)
 
 
@@ -79,16 +82,22 @@ def test_dense_packing_is_not_classified_unjammed():
 
 def test_fire_reaches_a_tight_force_tolerance():
     """x = x_ref + u keeps force round-off ~eps |x_ij|: max|F_i| < 1e-12 <f> at N = 256."""
-    res = run_scene(make_spec(system={"n_particles": 256}, grid={"phi": [0.86]},
-                              relax={"method": "fire", "force_tolerance": 1e-12}))
+    res = run_scene(
+        make_spec(
+            system={"n_particles": 256},
+            grid={"phi": [0.86]},
+            relax={"method": "fire", "force_tolerance": 1e-12},
+        )
+    )
     assert res.stop_reason == "force_tolerance"
     assert res.final["fire_max_force"] < 1e-12 * res.final["fire_mean_contact_force"]
 
 
 def test_hybrid_lands_in_the_long_damped_runs_basin():
     """PHYSICS.md section 5: a damped phase, then FIRE, gives the state of the long damped run."""
-    long = run_scene(make_spec(grid={"phi": [0.9]}, relax={"max_time": 400.0,
-                                                          "ke_threshold": 1e-14}))
+    long = run_scene(
+        make_spec(grid={"phi": [0.9]}, relax={"max_time": 400.0, "ke_threshold": 1e-14})
+    )
     hyb = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "hybrid"}))
     assert hyb.stop_reason == "force_tolerance"
     assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-4)

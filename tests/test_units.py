@@ -29,7 +29,11 @@ def test_time_step_and_restitution_table(rho, tc, h, steps, e_ss, e_ls, e_ll):
 
 def test_restitution_is_not_the_reports_099():
     """The report claims e ~ 0.99 for all pairs; its own Eqs. 5-6 give 0.948-0.978."""
-    es = [units.restitution(1e4, 1.0, units.pair_mass(r, p)) for r in (1.2, 2.4) for p in units.PAIR_TYPES]
+    es = [
+        units.restitution(1e4, 1.0, units.pair_mass(r, p))
+        for r in (1.2, 2.4)
+        for p in units.PAIR_TYPES
+    ]
     assert max(es) < 0.98 and min(es) > 0.94
 
 

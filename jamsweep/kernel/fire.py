@@ -57,8 +57,29 @@ def fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin):
 
 
 @njit(cache=True)
-def fire_steps(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, dx0, dy0, L, k_n, skin,
-               fire_state, dt_max, n_steps, tolerance, energy_floor, counters):
+def fire_steps(
+    x,
+    y,
+    R,
+    P,
+    ids,
+    xb,
+    yb,
+    nb_start,
+    pairs,
+    shift,
+    dx0,
+    dy0,
+    L,
+    k_n,
+    skin,
+    fire_state,
+    dt_max,
+    n_steps,
+    tolerance,
+    energy_floor,
+    counters,
+):
     """Up to n_steps FIRE iterations at fixed diameters (s = 1), from state with u = 0 or as left.
 
     fire_state: (3,) [dt, alpha, n_positive] (in/out). dx0/dy0 must match the current list
@@ -132,10 +153,13 @@ def fire_steps(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, dx0, dy0, L, k_n
             uy[i] += dt * vy[i]
         done += 1
         if _u_exceeds(ux, uy, skin):
-            pairs, shift, dx0, dy0 = fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift,
-                                                  L, skin)
+            pairs, shift, dx0, dy0 = fire_prepare(
+                x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin
+            )
             counters[0] += 1
-        energy, fsum, contacts = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy)
+        energy, fsum, contacts = elastic_forces_ref(
+            dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy
+        )
     fire_state[0] = dt
     fire_state[1] = alpha
     fire_state[2] = n_pos

@@ -13,7 +13,7 @@ from numba import njit
 
 @njit(cache=True)
 def rsa_grid(L, dmax, dmin):
-    """Cells per side (cells no smaller than dmax) and how many disks of diameter dmin fit in one."""
+    """Cells per side (cells >= dmax) and how many disks of diameter dmin fit in one cell."""
     nc = max(1, int(math.floor(L / dmax)))
     side = L / nc + dmin
     cap = int(math.ceil(side * side / (0.25 * math.pi * dmin * dmin))) + 4

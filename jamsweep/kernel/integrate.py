@@ -31,15 +31,37 @@ STATUS_NONFINITE = 1
 
 @njit(cache=True)
 def growth_scale(step, n_growth, growth_rate, initial_fraction, h):
-    """s = sigma(t)/sigma(t_0) after `step` steps: f (1 + g_r n h), and exactly 1 from n_growth on."""
+    """s = sigma(t)/sigma(t_0) after `step` steps: f (1 + g_r n h); exactly 1 from n_growth on."""
     if step >= n_growth:
         return 1.0
     return initial_fraction * (1.0 + growth_rate * step * h)
 
 
 @njit(cache=True)
-def md_steps(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, s_build, L, k_n, eta_n, h, skin,
-             step0, n_steps, n_growth, growth_rate, initial_fraction, counters):
+def md_steps(
+    x,
+    y,
+    R,
+    P,
+    ids,
+    xb,
+    yb,
+    nb_start,
+    pairs,
+    shift,
+    s_build,
+    L,
+    k_n,
+    eta_n,
+    h,
+    skin,
+    step0,
+    n_steps,
+    n_growth,
+    growth_rate,
+    initial_fraction,
+    counters,
+):
     """Advance n_steps from step0. On entry and exit P[VX], P[VY] hold full-step velocities and
     P[FX], P[FY] the forces of the current state.
 

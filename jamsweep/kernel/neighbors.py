@@ -218,7 +218,7 @@ def needs_rebuild(x, y, xb, yb, rmax, s, s_b, skin):
 def brute_force_pairs(x, y, r, L):
     """Reference O(N^2 images^2) list of every overlapping image pair (i <= j, shift sx, sy).
 
-    For tests: returns an (M, 4) int64 array of (i, j, sx, sy) with |x_i - x_j + s L| < r_i + r_j."""
+    For tests: an (M, 4) int64 array of (i, j, sx, sy) with |x_i - x_j + s L| < r_i + r_j."""
     n = x.shape[0]
     rmax = 0.0
     for i in range(n):
