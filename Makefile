@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint clean
+.PHONY: demo test test-slow bench lint clean clean-cache
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -m slow
+	$(BIN)/python -m pytest -m slow  # hybrid vs long damped runs near phi_c, ~2 min
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/kernel.py
@@ -30,5 +30,10 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check jamsweep tests benchmarks
 
-clean:
+# numba's cache=True does not notice edits to a kernel's callees in other modules: after editing
+# jamsweep/kernel/, clear it (CI always starts from a clean clone).
+clean-cache:
+	find jamsweep -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
 	rm -rf $(VENV) results .pytest_cache jamsweep.egg-info

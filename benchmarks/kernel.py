@@ -38,6 +38,7 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
     from jamsweep.protocol import Scene
 
     warm_up()  # compile time is never inside the timed phases
+    _reset_peak_rss()  # peak memory of the run itself, not of loading or compiling kernels
     spec = _spec(n)
     scene = Scene(spec)
     t = time.perf_counter()
@@ -65,7 +66,7 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
         relax_rate=n * relax_steps / t_relax,
         rebuilds_growth=rebuilds_grow,
         rebuilds_relax=int(st.rebuilds[0]) - rebuilds_grow,
-        peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        peak_rss_mb=_peak_rss_mb(),
     )
     if lammps:
         sys.path.insert(0, str(Path(__file__).parent))
@@ -89,6 +90,24 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
             row["lammps_growth_rate"] = n * out["steps_growth"] / out["wall_growth"]
             row["lammps_relax_rate"] = n * out["steps_relax"] / out["wall_relax"]
     return row
+
+
+def _reset_peak_rss() -> None:
+    """Linux: writing 5 to clear_refs resets the process's peak RSS (VmHWM)."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+    except OSError:
+        pass
+
+
+def _peak_rss_mb() -> float:
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def warm_up() -> float:
@@ -139,50 +158,48 @@ def main() -> None:
         a.json.write_text(json.dumps(rows, indent=1))
 
 
-def print_table(rows: list[dict], header: bool = True) -> None:
-    cols = [
-        ("N", "n", "{:>7d}"),
-        ("growth steps", "growth_steps", "{:>12d}"),
-        ("growth p-steps/s", "growth_rate", "{:>16.3g}"),
-        ("relax p-steps/s", "relax_rate", "{:>15.3g}"),
-        ("LAMMPS growth", "lammps_growth_rate", "{:>13.3g}"),
-        ("LAMMPS relax", "lammps_relax_rate", "{:>12.3g}"),
-        ("x growth", None, "{:>8}"),
-        ("x relax", None, "{:>7}"),
-        ("rebuilds g/r", None, "{:>12}"),
-        ("peak MB", "peak_rss_mb", "{:>7.0f}"),
+def _cells(r: dict) -> list[str]:
+    def ratio(ours: str, theirs: str) -> str:
+        return f"{r[ours] / r[theirs]:.2f}" if theirs in r else "-"
+
+    def rate(key: str) -> str:
+        return f"{r[key]:.3g}" if key in r else "-"
+
+    return [
+        str(r["n"]),
+        str(r["growth_steps"]),
+        rate("growth_rate"),
+        rate("relax_rate"),
+        rate("lammps_growth_rate"),
+        rate("lammps_relax_rate"),
+        ratio("growth_rate", "lammps_growth_rate"),
+        ratio("relax_rate", "lammps_relax_rate"),
+        f"{r['rebuilds_growth']}/{r['rebuilds_relax']}",
+        f"{r['peak_rss_mb']:.0f}",
     ]
+
+
+HEADER = [
+    "N",
+    "growth steps",
+    "growth p-steps/s",
+    "relax p-steps/s",
+    "LAMMPS growth",
+    "LAMMPS relax",
+    "x growth",
+    "x relax",
+    "rebuilds g/r",
+    "peak MB",
+]
+
+
+def print_table(rows: list[dict], header: bool = True) -> None:
+    """Markdown table rows (pipe-separated), so the output can be pasted into the README."""
     if header:
-        print(" | ".join(c[0] for c in cols))
+        print("| " + " | ".join(HEADER) + " |")
+        print("|" + "---|" * len(HEADER))
     for r in rows:
-        cells = []
-        for name, key, fmt in cols:
-            if name == "x growth":
-                v = (
-                    f"{r['growth_rate'] / r['lammps_growth_rate']:.2f}"
-                    if "lammps_growth_rate" in r
-                    else "-"
-                )
-            elif name == "x relax":
-                v = (
-                    f"{r['relax_rate'] / r['lammps_relax_rate']:.2f}"
-                    if "lammps_relax_rate" in r
-                    else "-"
-                )
-            elif name == "rebuilds g/r":
-                v = f"{r['rebuilds_growth']}/{r['rebuilds_relax']}"
-            else:
-                v = r.get(key)
-            cells.append(
-                fmt.format(v)
-                if v is not None and key
-                else (
-                    fmt.format(v)
-                    if not key
-                    else fmt.replace("d", "").replace(".3g", "").replace(".0f", "").format("-")
-                )
-            )
-        print(" | ".join(cells))
+        print("| " + " | ".join(_cells(r)) + " |")
 
 
 if __name__ == "__main__":

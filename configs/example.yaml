@@ -27,11 +27,13 @@ relax:
   max_time: 500.0               # cap on damped relaxation, t_u; hitting it is the stop reason
   damped_time: 16.0             # hybrid: length of the damped phase before FIRE, t_u
   force_tolerance: 1.0e-10      # fire/hybrid: stop when max|F_i| < this x mean contact force
-  fire_dt_max: 2.0              # FIRE's largest step, in units of h
+  fire_dt_max: 2.0              # FIRE's largest step, in units of h (<= 4; 5 h was unstable)
   fire_max_steps: 2000000       # cap on FIRE iterations
   early_stop_unjammed: true     # stop unjammed runs early (docs/protocol.md)
   unjammed_min_time: 16.0       # damped: earliest energy-ratio verdict, t_u after growth
-  unjammed_ratio: 1.0           # damped: unjammed if U_p <= ratio x K_p on 3 checks running
+  unjammed_ratio: 1.0           # damped: unjammed if U_p <= ratio x K_p ...
+  unjammed_ke: 1.0e-7           # ... while K_p <= this (far below a jammed packing's U_p) ...
+  unjammed_window: 5.0          # ... for this long, t_u (docs/protocol.md)
   unjammed_energy: 1.0e-16      # unjammed if U_p / k_n is below this (RMS overlap ~ 1e-8)
 record:
   series_interval: 0.5          # time-series sampling interval, t_u (not part of the run id)

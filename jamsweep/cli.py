@@ -97,6 +97,7 @@ def _run_one(spec: RunSpec) -> dict:
         elastic_energy=f.get("elastic_energy"),
         pressure=f.get("pressure"),
         z_all=2 * f["contacts"] / n if "contacts" in f else None,
+        **{f"restitution_{p}": round(e, 6) for p, e in res.restitutions.items()},
     )
 
 

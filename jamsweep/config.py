@@ -20,7 +20,13 @@ class ConfigError(ValueError):
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+# Largest damping ratio zeta = eta_0 / sqrt(k_n / m_ij) accepted (for the S-S pair, the most
+# damped): beyond it the dashpot, not the spring, limits the explicit time step, and
+# h = dt_fraction * t_c (Eq. 5) grows without bound as zeta -> 1. The report's zeta is 0.005-0.02.
+MAX_DAMPING_RATIO = 0.5
 
 
 class Range(_Model):
@@ -37,6 +43,8 @@ class Range(_Model):
             raise ValueError("give exactly one of 'num' or 'step'")
         if self.stop < self.start:
             raise ValueError(f"stop ({self.stop}) must be >= start ({self.start})")
+        if self.num == 1 and self.stop != self.start:
+            raise ValueError("num = 1 gives only 'start': use num >= 2 or a list")
         return self
 
     def values(self) -> list[float]:
@@ -136,16 +144,20 @@ class Relax(_Model):
         default=1.0e-10, gt=0, description="FIRE: max|F_i| / mean contact force"
     )
     fire_dt_max: float = Field(
-        default=2.0, gt=0, le=10.0, description="FIRE max step, in units of h"
+        default=2.0, gt=0, le=4.0, description="FIRE max step, in units of h (5 h was unstable)"
     )
     fire_max_steps: int = Field(default=2_000_000, ge=1)
     early_stop_unjammed: bool = True
     unjammed_min_time: float = Field(
-        default=16.0, ge=0, description="damped: earliest unjammed verdict, t_u after growth"
+        default=16.0, ge=0, description="damped: earliest energy-ratio verdict, t_u after growth"
     )
     unjammed_ratio: float = Field(
-        default=1.0, gt=0, description="damped: unjammed if U_p <= ratio * K_p (3 checks running)"
+        default=1.0, gt=0, description="damped: unjammed if U_p <= ratio * K_p ..."
     )
+    unjammed_ke: float = Field(
+        default=1.0e-7, gt=0, description="... while K_p <= this (far below any jammed U_p) ..."
+    )
+    unjammed_window: float = Field(default=5.0, gt=0, description="... throughout this long, t_u")
     unjammed_energy: float = Field(
         default=1.0e-16, gt=0, description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)"
     )
@@ -167,14 +179,18 @@ class Config(_Model):
     record: Record = Record()
 
     @model_validator(mode="after")
-    def _contact_oscillates(self) -> Config:
-        # Eq. 5 needs k_n/m_ij > eta_0^2 for the smallest pair; otherwise t_c and h are undefined.
-        from jamsweep.units import pair_mass
+    def _contact_resolved(self) -> Config:
+        from jamsweep.units import damping_ratio, pair_mass
 
+        k_n, eta_n = self.contact.k_n, self.contact.eta_n
         for rho in self.grid.rho_values():
-            m = pair_mass(rho, "ss")
-            if self.contact.k_n / m <= (self.contact.eta_n / (2 * m)) ** 2:
-                raise ValueError(f"contact is overdamped for rho={rho}: raise k_n or lower eta_n")
+            zeta = damping_ratio(k_n, eta_n, pair_mass(rho, "ss"))
+            if zeta > MAX_DAMPING_RATIO:
+                raise ValueError(
+                    f"contact.eta_n = {eta_n:g} with contact.k_n = {k_n:g} gives a damping ratio "
+                    f"{zeta:.3g} > {MAX_DAMPING_RATIO} for the small-small pair at rho = {rho:g} "
+                    "(the report's is ~0.01): lower contact.eta_n or raise contact.k_n"
+                )
         return self
 
 

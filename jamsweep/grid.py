@@ -18,6 +18,14 @@ from pydantic import BaseModel, ConfigDict
 from jamsweep import units
 from jamsweep.config import Config, Integration, Relax
 
+_DAMPED_UNJAMMED = {"unjammed_min_time", "unjammed_ratio", "unjammed_ke", "unjammed_window"}
+_FIRE = ("force_tolerance", "fire_dt_max", "fire_max_steps")
+RELAX_KEYS_USED = {
+    "damped": ("method", "ke_threshold", "ke_measure", "max_time", "early_stop_unjammed"),
+    "fire": ("method", "early_stop_unjammed", *_FIRE),
+    "hybrid": ("method", "damped_time", "max_time", "early_stop_unjammed", *_FIRE),
+}
+
 
 class RunSpec(BaseModel):
     """Everything one run needs, resolved. The kernel driver receives this, never the YAML."""
@@ -38,8 +46,15 @@ class RunSpec(BaseModel):
     series_interval: float = 0.5
 
     def identity(self) -> dict:
-        """The parameters that define the result (everything except recording options)."""
-        return self.model_dump(mode="json", exclude={"series_interval"})
+        """The parameters that define the result: everything except recording options and the
+        relax settings that the chosen method never reads (so they cannot force reruns)."""
+        ident = self.model_dump(mode="json", exclude={"series_interval"})
+        r = self.relax
+        used = set(RELAX_KEYS_USED[r.method])
+        if r.early_stop_unjammed:
+            used |= {"unjammed_energy"} | (_DAMPED_UNJAMMED if r.method != "fire" else set())
+        ident["relax"] = {k: v for k, v in ident["relax"].items() if k in used}
+        return ident
 
     @property
     def run_id(self) -> str:

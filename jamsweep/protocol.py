@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -27,7 +28,37 @@ UNJAMMED = "unjammed"
 MAX_TIME = "max_time"
 FIRE_MAX_STEPS = "fire_max_steps"
 
-UNJAMMED_CHECKS = 3  # consecutive checks with U_p <= ratio * K_p
+
+class UnjammedWatch:
+    """Rule 2 of the unjammed early stop for damped relaxation (docs/protocol.md).
+
+    A jammed packing keeps a static elastic energy U_p while K_p decays to zero, so U_p / K_p
+    grows without bound; a cooling gas or dense liquid has U_p <~ K_p. Near phi_c the static U_p
+    can be small (~2e-6 at delta_phi = 5e-5) while the packing still vibrates, so the verdict is
+    given only once K_p is far below that (`unjammed_ke`), after `unjammed_min_time`, and when
+    U_p <= ratio * K_p has held for a whole `unjammed_window` of time."""
+
+    def __init__(self, min_time: float, ratio: float, ke_ceiling: float, window: float):
+        self.min_time, self.ratio, self.ke_ceiling, self.window = (
+            min_time,
+            ratio,
+            ke_ceiling,
+            window,
+        )
+        self.since: float | None = None
+
+    def unjammed(self, t_relax: float, elastic: float, kinetic: float) -> bool:
+        gas_like = (
+            t_relax >= self.min_time
+            and kinetic <= self.ke_ceiling
+            and elastic <= self.ratio * kinetic
+        )
+        if not gas_like:
+            self.since = None
+            return False
+        if self.since is None:
+            self.since = t_relax
+        return t_relax - self.since >= self.window
 
 
 class SimulationFailure(RuntimeError):
@@ -134,9 +165,11 @@ class State:
         n_growth: int = 0,
         growth_rate: float = 0.04,
         initial_fraction: float = 1.0,
-    ) -> int:
-        """md_steps on this state (fixed diameters unless n_growth > 0). Returns the status."""
-        status, self.pairs, self.shift = integrate.md_steps(
+    ) -> tuple[int, int]:
+        """md_steps on this state (fixed diameters unless n_growth > 0).
+
+        Returns (status, steps done); see kernel.integrate.md_steps."""
+        status, done, self.pairs, self.shift = integrate.md_steps(
             self.x,
             self.y,
             self.R,
@@ -160,7 +193,7 @@ class State:
             initial_fraction,
             self.rebuilds,
         )
-        return status
+        return status, done
 
     def forces_by_id(self) -> np.ndarray:
         return np.stack([self.by_id(self.P[FX]), self.by_id(self.P[FY])], axis=1)
@@ -215,8 +248,8 @@ class State:
 
     def positions(self) -> np.ndarray:
         """(N, 2) positions wrapped into [0, L), in particle-id order."""
-        pos = np.stack([self.by_id(self.x), self.by_id(self.y)], axis=1)
-        return np.mod(pos, self.L)
+        pos = np.mod(np.stack([self.by_id(self.x), self.by_id(self.y)], axis=1), self.L)
+        return np.where(pos >= self.L, 0.0, pos)  # np.mod(-tiny, L) rounds to L
 
     def velocities(self) -> np.ndarray:
         return np.stack([self.by_id(self.P[VX]), self.by_id(self.P[VY])], axis=1)
@@ -244,6 +277,8 @@ class SceneResult:
     rebuilds: int
     wall_seconds: float
     final: dict[str, float]  # measures of the final state (kinetic, elastic, pressure, ...)
+    contact_times: dict[str, float]  # t_c per pair type (ss, ls, ll), Eq. 5
+    restitutions: dict[str, float]  # e per pair type, Eq. 6
 
 
 def initial_configuration(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -316,7 +351,7 @@ class Scene:
     # -- stepping ---------------------------------------------------------------------------
     def _md(self, st: State, n_steps: int) -> dict:
         spec = self.spec
-        status = st.advance(
+        status, done = st.advance(
             n_steps,
             self.h,
             spec.k_n,
@@ -327,14 +362,14 @@ class Scene:
             spec.growth_rate,
             spec.initial_fraction,
         )
-        self.step += n_steps
+        self.step += done
         s = self.scale(self.step)
         t = self.step * self.h
         if status != integrate.STATUS_OK or not integrate.all_finite(st.P[:4]):
             raise SimulationFailure(
                 "nonfinite",
-                f"non-finite positions or velocities by t = "
-                f"{t:.6g} t_u (step {self.step}); lower dt_fraction",
+                f"non-finite or runaway positions or velocities at t = {t:.6g} t_u "
+                f"(step {self.step}): the integration blew up; lower dt_fraction",
             )
         m = st.stats(s, spec.k_n)
         self._check_overlap(m, s, t)
@@ -385,7 +420,9 @@ class Scene:
         r = self.spec.relax
         every = self.spec.integration.check_interval
         start = self.step
-        low_ratio = 0
+        watch = UnjammedWatch(
+            r.unjammed_min_time, r.unjammed_ratio, r.unjammed_ke, r.unjammed_window
+        )
         m: dict = {}
         while self.step - start < max_steps:
             m = self._md(st, min(every, max_steps - (self.step - start)))
@@ -394,9 +431,7 @@ class Scene:
             if r.early_stop_unjammed:
                 if m["elastic_energy"] / self.spec.k_n < r.unjammed_energy:
                     return UNJAMMED, m
-                ratio_low = m["elastic_energy"] <= r.unjammed_ratio * m["kinetic_energy"]
-                low_ratio = low_ratio + 1 if ratio_low else 0
-                if t_relax >= r.unjammed_min_time and low_ratio >= UNJAMMED_CHECKS:
+                if watch.unjammed(t_relax, m["elastic_energy"], m["kinetic_energy"]):
                     return UNJAMMED, m
             if stop_on_ke:
                 k = m["kinetic_energy"]
@@ -465,8 +500,12 @@ class Scene:
         if status == fire.FIRE_NONFINITE:
             raise SimulationFailure("nonfinite", f"FIRE diverged after {self.steps_fire} steps")
         m = st.stats(1.0, spec.k_n)
-        m["fire_max_force"] = fmax
+        m["fire_max_force"] = fmax  # in FIRE's reference + displacement coordinates
         m["fire_mean_contact_force"] = mean_f
+        # the same residual from the stored positions, which carry eps * L of round-off
+        st.compute_forces(1.0, spec.k_n, 0.0)
+        f_res = float(np.sqrt(np.max(st.P[FX] ** 2 + st.P[FY] ** 2)))
+        m["residual_force"] = f_res / mean_f if mean_f > 0 else math.nan
         reason = {fire.FIRE_CONVERGED: FORCE_TOLERANCE, fire.FIRE_UNJAMMED: UNJAMMED}.get(
             status, FIRE_MAX_STEPS
         )
@@ -497,6 +536,9 @@ class Scene:
             reason, final = self._relax(st)
         except SimulationFailure as err:
             status, reason, message = "failed", f"failed:{err.reason}", str(err)
+        except Exception as err:  # a bug or an unforeseen input must not stop a campaign
+            status, reason = "failed", "failed:internal"
+            message = f"{type(err).__name__}: {err}\n{traceback.format_exc()}"
         n = spec.n_particles
         nan2 = np.full((n, 2), np.nan)
         ok_state = st is not None and status == "complete"
@@ -521,6 +563,8 @@ class Scene:
             rebuilds=int(st.rebuilds[0]) if st is not None else 0,
             wall_seconds=time.perf_counter() - t0,
             final=final,
+            contact_times=spec.contact_times(),
+            restitutions=spec.restitutions(),
         )
 
 

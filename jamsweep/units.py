@@ -48,6 +48,11 @@ def contact_time(k_n: float, eta_n: float, m_ij: float) -> float:
     return math.pi / math.sqrt(omega2)
 
 
+def damping_ratio(k_n: float, eta_n: float, m_ij: float) -> float:
+    """zeta = eta_0 / omega_0 = eta_n / (2 sqrt(k_n m_ij)); the contact oscillates for zeta < 1."""
+    return eta_n / (2.0 * math.sqrt(k_n * m_ij))
+
+
 def restitution(k_n: float, eta_n: float, m_ij: float) -> float:
     """Normal restitution coefficient of the linear spring-dashpot, Eq. 6: e = exp(-eta_0 t_c)."""
     eta0 = eta_n / (2.0 * m_ij)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from numba import njit
 
 from jamsweep.config import parse_config
 from jamsweep.grid import RunSpec, expand_grid
@@ -32,3 +35,28 @@ def random_disks(n: int, phi: float, rho: float, seed: int):
 @pytest.fixture
 def spec_factory():
     return make_spec
+
+
+@njit(cache=True)
+def brute_force_pairs(x, y, r, L):
+    """Reference list of every overlapping image pair, O(N^2 images^2): an (M, 4) int64 array of
+    (i, j, sx, sy), i <= j, with |x_i - x_j + s L| < r_i + r_j (a self-image bond listed once)."""
+    n = x.shape[0]
+    nimg = int(math.ceil(2.0 * r.max() / L)) + 1
+    out = []
+    for i in range(n):
+        for j in range(i, n):
+            for sx in range(-nimg, nimg + 1):
+                for sy in range(-nimg, nimg + 1):
+                    if j == i and not (sx > 0 or (sx == 0 and sy > 0)):
+                        continue
+                    dx = x[i] - x[j] + sx * L
+                    dy = y[i] - y[j] + sy * L
+                    cut = r[i] + r[j]
+                    if dx * dx + dy * dy < cut * cut:
+                        out.append((i, j, sx, sy))
+    res = np.empty((len(out), 4), np.int64)
+    for k in range(len(out)):
+        for c in range(4):
+            res[k, c] = out[k][c]
+    return res

@@ -28,7 +28,18 @@ BAD = [
     ({"contact": {"k_n": 0}}, "contact.k_n"),
     ({"contact": {"k_n": -1e4}}, "contact.k_n"),
     ({"contact": {"eta_n": -1}}, "contact.eta_n"),
-    ({"contact": {"k_n": 1.0, "eta_n": 100.0}}, "overdamped"),
+    ({"contact": {"k_n": 1.0, "eta_n": 100.0}}, "contact.eta_n"),
+    ({"contact": {"eta_n": 100.0}}, "damping ratio"),
+    ({"contact": {"k_n": float("inf")}}, "contact.k_n"),
+    ({"grid": {"rho": [float("inf")]}}, "grid.rho"),
+    ({"grid": {"phi": [float("nan")]}}, "grid.phi"),
+    ({"grid": {"phi": [1.0]}}, "phi must be in (0, 1)"),
+    ({"grid": {"rho": {"start": 0.5, "stop": 2.0, "num": 4}}}, "rho must be >= 1"),
+    ({"grid": {"phi": {"start": 0.8, "stop": 0.9, "num": 1}}}, "num = 1"),
+    ({"growth": {"initial_fraction": 1.5}}, "growth.initial_fraction"),
+    ({"integration": {"skin": 0}}, "integration.skin"),
+    ({"relax": {"damped_time": float("inf")}}, "relax.damped_time"),
+    ({"relax": {"fire_dt_max": 5}}, "relax.fire_dt_max"),
     ({"integration": {"dt_fraction": 0.6}}, "integration.dt_fraction"),
     ({"integration": {"dt_fraction": 0}}, "integration.dt_fraction"),
     ({"growth": {"rate": 0}}, "growth.rate"),
@@ -142,13 +153,26 @@ def test_run_id_is_stable_and_order_independent():
     assert [s.run_id for s in f] == [s.run_id for s in g]
 
 
+def test_run_id_ignores_settings_the_method_never_reads():
+    def rid(relax):
+        return expand_grid(parse_config({"relax": relax}))[0].run_id
+
+    assert rid({"method": "damped"}) == rid({"method": "damped", "force_tolerance": 1e-6})
+    assert rid({"method": "fire"}) == rid({"method": "fire", "ke_threshold": 1e-6})
+    assert rid({"method": "fire"}) != rid({"method": "fire", "force_tolerance": 1e-6})
+    assert rid({"method": "hybrid"}) != rid({"method": "hybrid", "damped_time": 8.0})
+    assert rid({"method": "damped"}) != rid({"method": "damped", "unjammed_ke": 1e-8})
+    off = {"method": "damped", "early_stop_unjammed": False}
+    assert rid(off) == rid({**off, "unjammed_ke": 1e-8})
+
+
 def test_run_id_is_pinned():
     """The id is a hash of content: if this changes, every existing campaign's runs are redone."""
     spec = expand_grid(parse_config({}))[0]
     assert spec.run_id == PINNED_DEFAULT_ID
 
 
-PINNED_DEFAULT_ID = "b7b37a3ded1f03a0"
+PINNED_DEFAULT_ID = "bbcf3c6727c7075d"
 
 
 def test_plan_prints_grid(tmp_path):

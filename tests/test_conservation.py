@@ -64,7 +64,8 @@ def test_energy_conserved_without_damping_error_scales_as_h2():
 
 
 def test_damping_only_removes_energy():
-    """Without growth, the dashpot can only dissipate: E(t) never rises (to round-off)."""
+    """Without growth, the dashpot can only dissipate: E(t) never rises (beyond 1e-6 relative:
+    the discrete energy of velocity Verlet fluctuates by O(h^2) around the true one)."""
     k_n, rho = 1e4, 1.4
     pos, diam, L = random_disks(64, 0.9, rho, seed=5)
     st = State.from_arrays(pos, diam, L)

@@ -1,11 +1,11 @@
 """Verlet-list forces against brute force over all periodic images, and no contact ever missed."""
 
 import numpy as np
-from conftest import make_spec
+from conftest import brute_force_pairs, make_spec
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from jamsweep.kernel import contact, neighbors
+from jamsweep.kernel import contact
 from jamsweep.protocol import Scene, State
 from jamsweep.units import box_length
 
@@ -15,7 +15,7 @@ K_N, ETA_N = 1e4, 1.0
 def brute_force_forces(pos, vel, diam, L, s):
     """Eq. 1 over every overlapping image pair (numpy, O(N^2 images))."""
     r = 0.5 * s * diam
-    pairs = neighbors.brute_force_pairs(pos[:, 0].copy(), pos[:, 1].copy(), r, L)
+    pairs = brute_force_pairs(pos[:, 0].copy(), pos[:, 1].copy(), r, L)
     f = np.zeros_like(pos)
     for i, j, sx, sy in pairs:
         d = pos[i] - pos[j] + np.array([sx, sy]) * L
@@ -66,8 +66,10 @@ def test_self_image_bond_in_a_tiny_box():
 
 
 def test_no_contact_missed_along_a_growth_run():
-    """Compare the list's contact count with brute force after every 10 steps of a whole growth
-    (N = 128, the rebuild test must account for growing radii) and of early relaxation."""
+    """Compare the list's contacts with brute force along a whole growth (N = 128, a small skin
+    that forces many rebuilds; the rebuild test must account for growing radii): after every
+    step through the last 2000 steps of growth and the first 1000 of relaxation, after every 10
+    steps before."""
     spec = make_spec(
         system={"n_particles": 128},
         grid={"phi": [0.88]},
@@ -76,14 +78,14 @@ def test_no_contact_missed_along_a_growth_run():
     scene = Scene(spec)
     state = scene._make_state()
     checks = 0
-    while scene.step < scene.n_growth + 2000:
-        m = scene._md(state, 10)
-        s = scene.scale(scene.step)
-        r = state.R * s
-        pairs = neighbors.brute_force_pairs(state.x, state.y, r, state.L)
+    while scene.step < scene.n_growth + 1000:
+        every_step = scene.step >= scene.n_growth - 2000
+        m = scene._md(state, 1 if every_step else 10)
+        r = state.R * scene.scale(scene.step)
+        pairs = brute_force_pairs(state.x, state.y, r, state.L)
         assert m["contacts"] == len(pairs), f"step {scene.step}"
         checks += 1
-    assert checks > 6000 and state.rebuilds[0] > 100  # the small skin forces many rebuilds
+    assert checks > 9000 and state.rebuilds[0] > 100
 
 
 def test_reference_separations_match_positions():

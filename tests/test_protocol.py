@@ -2,24 +2,27 @@
 
 import numpy as np
 import pytest
-from conftest import make_spec
+from conftest import brute_force_pairs, make_spec
 
 from jamsweep import units
 from jamsweep.protocol import Scene, final_phi, run_scene
 
 
 def test_growth_lands_exactly_on_target():
+    """The growth scale reaches exactly 1 at n_growth = ceil(t_0 / h), the series' phi reaches the
+    target, and the kernel's contacts at the end of growth are those of the final radii."""
     spec = make_spec(grid={"phi": [0.84]}, relax={"max_time": 1.0})
-    res = run_scene(spec)
-    assert res.status == "complete"
-    assert final_phi(res) == pytest.approx(0.84, abs=1e-12)
-    assert res.diameters.max() == 1.0 and res.diameters.min() == 1.0 / 1.4
     scene = Scene(spec)
-    assert scene.scale(scene.n_growth) == 1.0
-    assert scene.scale(scene.n_growth - 1) < 1.0
+    assert scene.scale(scene.n_growth) == 1.0 > scene.scale(scene.n_growth - 1)
     t0 = units.growth_time(0.04, 0.7)
     assert (scene.n_growth - 1) * spec.h < t0 <= scene.n_growth * spec.h
-    assert res.series["phi"][-1] == pytest.approx(0.84, abs=1e-12)
+    st = scene._make_state()
+    scene._grow(st)
+    assert scene.step == scene.n_growth
+    m = st.stats(1.0, spec.k_n)
+    ref = brute_force_pairs(st.x, st.y, st.R, st.L)  # R: the final radii (s = 1)
+    assert m["contacts"] == len(ref)
+    assert final_phi(run_scene(spec)) == pytest.approx(0.84, abs=1e-12)
 
 
 def test_bitwise_reproducible_from_seed():
@@ -81,16 +84,25 @@ def test_dense_packing_is_not_classified_unjammed():
 
 
 def test_fire_reaches_a_tight_force_tolerance():
-    """x = x_ref + u keeps force round-off ~eps |x_ij|: max|F_i| < 1e-12 <f> at N = 256."""
+    """x = x_ref + u keeps force round-off ~eps |x_ij|: at N = 1024 (L ~ 30, where plain
+    positions would leave k_n eps L ~ 1e-11 of force noise) FIRE reaches max|F_i| < 1e-12 <f>."""
     res = run_scene(
         make_spec(
-            system={"n_particles": 256},
+            system={"n_particles": 1024},
             grid={"phi": [0.86]},
             relax={"method": "fire", "force_tolerance": 1e-12},
         )
     )
     assert res.stop_reason == "force_tolerance"
     assert res.final["fire_max_force"] < 1e-12 * res.final["fire_mean_contact_force"]
+    # from the stored (rounded) positions the residual is the eps L round-off, far below 1e-9
+    assert res.final["residual_force"] < 1e-9
+
+
+def test_fire_step_cap_is_a_stop_reason():
+    res = run_scene(make_spec(relax={"method": "fire", "fire_max_steps": 10}))
+    assert res.status == "complete" and res.stop_reason == "fire_max_steps"
+    assert res.steps_fire == 10
 
 
 def test_hybrid_lands_in_the_long_damped_runs_basin():
@@ -98,9 +110,100 @@ def test_hybrid_lands_in_the_long_damped_runs_basin():
     long = run_scene(
         make_spec(grid={"phi": [0.9]}, relax={"max_time": 400.0, "ke_threshold": 1e-14})
     )
+    assert long.stop_reason == "ke_threshold"
     hyb = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "hybrid"}))
     assert hyb.stop_reason == "force_tolerance"
-    assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-4)
+    assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-6)
     d = hyb.final_positions - long.final_positions
     d -= hyb.box_length * np.rint(d / hyb.box_length)
-    assert np.sqrt(np.mean(np.sum(d**2, axis=1))) < 1e-4
+    d -= d.mean(axis=0)  # FIRE's velocity mixing does not conserve momentum: a rigid shift
+    assert np.sqrt(np.mean(np.sum(d**2, axis=1))) < 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_hybrid_matches_long_damped_near_phi_c(seed):
+    """N = 256 at phi = 0.86 (~0.02 above phi_c), where soft modes are slow: same basin."""
+    grid = {"phi": [0.86], "seeds": [seed]}
+    long = run_scene(
+        make_spec(
+            system={"n_particles": 256},
+            grid=grid,
+            relax={"max_time": 3000.0, "ke_threshold": 1e-13},
+        )
+    )
+    hyb = run_scene(make_spec(system={"n_particles": 256}, grid=grid, relax={"method": "hybrid"}))
+    assert long.stop_reason == "ke_threshold" and hyb.stop_reason == "force_tolerance"
+    assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-5)
+
+
+def test_nonfinite_state_fails_cleanly(monkeypatch):
+    """A NaN that appears mid-run stops it with failed:nonfinite, never a crash or a NaN table."""
+    from jamsweep.kernel.integrate import VX
+
+    orig = Scene._grow
+
+    def poisoned(self, st):
+        st.P[VX][3] = np.nan
+        orig(self, st)
+
+    monkeypatch.setattr(Scene, "_grow", poisoned)
+    res = run_scene(make_spec())
+    assert res.status == "failed" and res.stop_reason == "failed:nonfinite"
+    assert "t =" in res.message and "step" in res.message
+
+
+def test_impossible_rsa_fails_cleanly():
+    """phi(0) = 0.9 * 0.99^2 is far above the RSA limit: a clear init failure, no hang."""
+    res = run_scene(
+        make_spec(
+            system={"n_particles": 16}, grid={"phi": [0.9]}, growth={"initial_fraction": 0.99}
+        )
+    )
+    assert res.stop_reason == "failed:init" and "RSA" in res.message
+
+
+@pytest.mark.parametrize("measure", ["all", "network"])
+def test_damped_stops_on_kinetic_threshold(measure):
+    res = run_scene(
+        make_spec(
+            system={"n_particles": 32},
+            grid={"phi": [0.9]},
+            relax={"ke_threshold": 1e-8, "ke_measure": measure},
+        )
+    )
+    assert res.stop_reason == "ke_threshold"
+    key = "kinetic_energy" if measure == "all" else "kinetic_energy_network"
+    assert res.final[key] < 1e-8
+
+
+def test_network_kinetic_energy_ignores_free_particles():
+    from jamsweep.kernel.integrate import MASS, VX, kinetic_energy, new_particle_array
+
+    P = new_particle_array(3)
+    P[MASS] = 1.0
+    P[VX] = [1.0, 2.0, 3.0]
+    k_all, k_net = kinetic_energy(P, 1.0, np.array([2, 0, 1]))
+    assert k_all == pytest.approx(0.5 * 14) and k_net == pytest.approx(0.5 * 10)
+
+
+def test_unjammed_watch():
+    from jamsweep.protocol import UnjammedWatch
+
+    t = np.arange(0, 200, 0.1)
+    # jammed: static U = 1e-6 while K decays exponentially: never unjammed
+    w = UnjammedWatch(16, 1.0, 1e-7, 5.0)
+    assert not any(
+        w.unjammed(ti, 1e-6 + 0.5 * k, k) for ti, k in zip(t, 1e-3 * np.exp(-t / 5), strict=True)
+    )
+    # cooling gas: U = K / 2, K ~ t^-2: unjammed once K < 1e-7 has held for 5 t_u
+    w = UnjammedWatch(16, 1.0, 1e-7, 5.0)
+    k = 1e-3 / (1 + t) ** 2
+    hits = [ti for ti, ki in zip(t, k, strict=True) if w.unjammed(ti, 0.5 * ki, ki)]
+    t_cold = t[np.argmax(k < 1e-7)]
+    assert hits and hits[0] == pytest.approx(t_cold + 5.0, abs=0.11)
+    # a single jammed-looking check resets the window
+    w = UnjammedWatch(0, 1.0, 1.0, 1.0)
+    assert not w.unjammed(0.0, 0.1, 0.5) and not w.unjammed(0.9, 0.1, 0.5)
+    assert not w.unjammed(1.0, 1.0, 0.5) and not w.unjammed(1.5, 0.1, 0.5)
+    assert w.unjammed(2.5, 0.1, 0.5)

@@ -9,8 +9,11 @@ import math
 
 from numba import njit
 
+# error_model="numpy": a division by zero gives inf/NaN (caught by the driver's finiteness
+# checks) instead of raising ZeroDivisionError from inside a kernel.
 
-@njit(cache=True)
+
+@njit(cache=True, error_model="numpy")
 def pair_forces(x, y, vx, vy, R, s, L, k_n, eta_n, nb_start, pairs, shift, fx, fy):
     """Eq. 1 forces added to fx, fy (zero them first). vx, vy: the velocities the dashpot sees.
 
@@ -71,7 +74,7 @@ def contact_stats(x, y, R, s, L, k_n, nb_start, pairs, shift, n_contacts):
     return n_found, energy, dmax, virial
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy):
     """Harmonic (elastic only) forces for FIRE, positions given as reference + displacement.
 

@@ -24,6 +24,7 @@ F_INC = 1.1
 F_DEC = 0.5
 ALPHA_START = 0.1
 F_ALPHA = 0.99
+DT_MIN_FRACTION = 0.02  # FIRE 2.0: dt never falls below 0.02 dt_max
 
 FIRE_RUNNING = 0
 FIRE_CONVERGED = 1
@@ -56,7 +57,7 @@ def fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin):
     return pairs, shift, dx0, dy0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fire_steps(
     x,
     y,
@@ -132,7 +133,7 @@ def fire_steps(
                 alpha *= F_ALPHA
         else:
             n_pos = 0
-            dt *= F_DEC
+            dt = max(dt * F_DEC, DT_MIN_FRACTION * dt_max)
             alpha = ALPHA_START
             for i in range(n):
                 ux[i] -= 0.5 * dt * vx[i]
@@ -152,7 +153,11 @@ def fire_steps(
             ux[i] += dt * vx[i]
             uy[i] += dt * vy[i]
         done += 1
-        if _u_exceeds(ux, uy, skin):
+        rebuild_now, runaway = _u_exceeds(ux, uy, skin, L)
+        if runaway:  # non-finite or moved by > L: stop before any cell indexing
+            status = FIRE_NONFINITE
+            break
+        if rebuild_now:
             pairs, shift, dx0, dy0 = fire_prepare(
                 x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin
             )
@@ -168,9 +173,13 @@ def fire_steps(
 
 
 @njit(cache=True)
-def _u_exceeds(ux, uy, skin):
-    """Rebuild test at fixed diameters: 2 max|u| >= skin."""
+def _u_exceeds(ux, uy, skin, L):
+    """(rebuild needed: 2 max|u| >= skin, runaway: some |u| >= L or non-finite)."""
     d2max = 0.0
+    runaway = False
     for i in range(ux.shape[0]):
-        d2max = max(d2max, ux[i] * ux[i] + uy[i] * uy[i])
-    return 2.0 * math.sqrt(d2max) >= skin
+        d2 = ux[i] * ux[i] + uy[i] * uy[i]
+        d2max = max(d2max, d2)
+        if not (d2 < L * L):
+            runaway = True
+    return 2.0 * math.sqrt(d2max) >= skin, runaway

@@ -26,11 +26,10 @@ def rsa_place(x, y, r, n_placed, cand_x, cand_y, L, nc, cell_count, cell_members
 
     x, y, r: (N,); cand_x, cand_y: (M,) in [0, L); cell_count: (nc*nc,) int64;
     cell_members: (nc*nc, cap) int64. Returns (n_placed, candidates_used); stops when either runs
-    out. Works for any nc >= 1 (images are checked explicitly when nc < 3)."""
+    out. Works for any nc >= 1 (with nc < 3 every image is checked)."""
     n = x.shape[0]
     used = 0
     m = cand_x.shape[0]
-    reach = 1 if nc >= 3 else nc  # with < 3 cells every cell is a neighbour
     while n_placed < n and used < m:
         px = cand_x[used]
         py = cand_y[used]
@@ -39,26 +38,27 @@ def rsa_place(x, y, r, n_placed, cand_x, cand_y, L, nc, cell_count, cell_members
         cx = min(int(px * nc / L), nc - 1)
         cy = min(int(py * nc / L), nc - 1)
         ok = True
-        for oy in range(-reach, reach + 1):
-            if not ok:
-                break
-            for ox in range(-reach, reach + 1):
+        if nc < 3:
+            # tiny box: every image of every placed disk, and the disk's own images
+            ok = _fits_tiny_box(px, py, ri, x, y, r, n_placed, L)
+        else:
+            for oy in range(-1, 2):
                 if not ok:
                     break
-                c = (cx + ox) % nc + nc * ((cy + oy) % nc)
-                for q in range(cell_count[c]):
-                    j = cell_members[c, q]
-                    dx = px - x[j]
-                    dy = py - y[j]
-                    dx -= L * round(dx / L)
-                    dy -= L * round(dy / L)
-                    cut = ri + r[j]
-                    if dx * dx + dy * dy < cut * cut:
-                        ok = False
+                for ox in range(-1, 2):
+                    if not ok:
                         break
-        if ok and nc < 3:
-            # tiny box: the disk must not overlap its own images either
-            ok = 2.0 * ri <= L
+                    c = (cx + ox) % nc + nc * ((cy + oy) % nc)
+                    for q in range(cell_count[c]):
+                        j = cell_members[c, q]
+                        dx = px - x[j]
+                        dy = py - y[j]
+                        dx -= L * round(dx / L)
+                        dy -= L * round(dy / L)
+                        cut = ri + r[j]
+                        if dx * dx + dy * dy < cut * cut:
+                            ok = False
+                            break
         if ok:
             x[n_placed] = px
             y[n_placed] = py
@@ -67,6 +67,23 @@ def rsa_place(x, y, r, n_placed, cand_x, cand_y, L, nc, cell_count, cell_members
             cell_count[c] += 1
             n_placed += 1
     return n_placed, used
+
+
+@njit(cache=True)
+def _fits_tiny_box(px, py, ri, x, y, r, n_placed, L):
+    """No overlap with any image of the disks placed so far, nor with the disk's own images."""
+    if 2.0 * ri > L:
+        return False
+    nimg = int(math.ceil(2.0 * r.max() / L)) + 1
+    for j in range(n_placed):
+        cut = ri + r[j]
+        for sx in range(-nimg, nimg + 1):
+            for sy in range(-nimg, nimg + 1):
+                dx = px - x[j] + sx * L
+                dy = py - y[j] + sy * L
+                if dx * dx + dy * dy < cut * cut:
+                    return False
+    return True
 
 
 def rsa_cells(L, dmax, dmin):

@@ -37,7 +37,7 @@ def growth_scale(step, n_growth, growth_rate, initial_fraction, h):
     return initial_fraction * (1.0 + growth_rate * step * h)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def md_steps(
     x,
     y,
@@ -68,7 +68,9 @@ def md_steps(
     Inside the chunk the two half kicks of consecutive steps are fused into the drift loop (same
     arithmetic, so the result does not depend on how a run is cut into chunks).
     s_build: (1,) scale at the last list build (in/out); counters: (1,) rebuild count (in/out).
-    Returns (status, pairs, shift); the list arrays may have been reallocated."""
+    Returns (status, steps_done, pairs, shift); the list arrays may have been reallocated.
+    STATUS_NONFINITE: after steps_done steps a position was non-finite or had moved by more than
+    L since the last list build (a blown-up integration); the state is then mid-step."""
     n = x.shape[0]
     vx = P[VX]
     vy = P[VY]
@@ -81,12 +83,14 @@ def md_steps(
     for i in range(n):
         rmax = max(rmax, R[i])
     half_h = 0.5 * h
+    L2 = L * L
     for step in range(step0, step0 + n_steps):
         s_old = growth_scale(step, n_growth, growth_rate, initial_fraction, h)
         s_new = growth_scale(step + 1, n_growth, growth_rate, initial_fraction, h)
         c_old = half_h / (s_old * s_old)
         closing = step > step0  # v holds v_{n-1/2}: close step n-1 with its second half kick
         d2max = 0.0
+        runaway = False
         for i in range(n):
             ax = c_old * fx[i] * inv_m[i]
             ay = c_old * fy[i] * inv_m[i]
@@ -112,9 +116,11 @@ def md_steps(
             d2 = dx * dx + dy * dy
             if d2 > d2max:
                 d2max = d2
+            if not (d2 < L2):  # NaN-safe: also catches non-finite positions
+                runaway = True
+        if runaway:  # stop before any cell indexing
+            return STATUS_NONFINITE, step - step0 + 1, pairs, shift
         # 2 max|disp| + 2 growth of R_max since the build >= skin: a contact could be missed
-        if not (d2max <= 1e300):  # non-finite positions: stop before any cell indexing
-            return STATUS_NONFINITE, pairs, shift
         if 2.0 * math.sqrt(d2max) + 2.0 * (s_new - s_build[0]) * rmax >= skin:
             pairs, shift = rebuild(x, y, L, R, s_new, skin, xb, yb, P, ids, nb_start, pairs, shift)
             s_build[0] = s_new
@@ -125,7 +131,7 @@ def md_steps(
     for i in range(n):
         vx[i] += c_end * fx[i] * inv_m[i]
         vy[i] += c_end * fy[i] * inv_m[i]
-    return STATUS_OK, pairs, shift
+    return STATUS_OK, n_steps, pairs, shift
 
 
 @njit(cache=True)

@@ -10,7 +10,7 @@ s_b the growth scale at build time.
 
 Validity (never miss a contact): between builds a pair's distance shrinks by at most
 disp_i + disp_j and its contact distance grows by (s - s_b)(R_i + R_j), so the list is rebuilt
-as soon as 2 max|disp| + 2 (s - s_b) R_max >= skin (`needs_rebuild`).
+as soon as 2 max|disp| + 2 (s - s_b) R_max >= skin (checked in `integrate.md_steps`).
 
 Boxes with fewer than 3 cells per side (tiny N) use an O(N^2) build that enumerates every image,
 including a particle's own images (stored once, with a positive shift): the same list format.
@@ -41,6 +41,13 @@ def wrap_positions(x, y, L):
 
 
 @njit(cache=True)
+def _cell_of(v, nc, L):
+    """Cell index of a wrapped coordinate, clamped to [0, nc) so that it can never index out of
+    bounds (the drivers stop a run before non-finite positions get here)."""
+    return min(max(int(v * nc / L), 0), nc - 1)
+
+
+@njit(cache=True)
 def cells_per_side(L, cutoff):
     return int(math.floor(L / cutoff))
 
@@ -55,9 +62,7 @@ def cell_order(x, y, L, nc):
     cell = np.empty(n, np.int64)
     count = np.zeros(ncell + 1, np.int64)
     for i in range(n):
-        cx = min(int(x[i] * nc / L), nc - 1)
-        cy = min(int(y[i] * nc / L), nc - 1)
-        c = cx + nc * cy
+        c = _cell_of(x[i], nc, L) + nc * _cell_of(y[i], nc, L)
         cell[i] = c
         count[c + 1] += 1
     for c in range(ncell):
@@ -96,8 +101,8 @@ def build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shif
         xi = x[i]
         yi = y[i]
         ri = s_b * R[i] + skin
-        cx = min(int(xi * nc / L), nc - 1)
-        cy = min(int(yi * nc / L), nc - 1)
+        cx = _cell_of(xi, nc, L)
+        cy = _cell_of(yi, nc, L)
         for oy in range(-1, 2):
             ccy = (cy + oy) % nc
             for ox in range(-1, 2):
@@ -199,45 +204,3 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
     xb[:] = x
     yb[:] = y
     return pairs, shift
-
-
-@njit(cache=True)
-def needs_rebuild(x, y, xb, yb, rmax, s, s_b, skin):
-    """True when a contact could be missed: 2 max|x - xb| + 2 (s - s_b) R_max >= skin."""
-    d2max = 0.0
-    for i in range(x.shape[0]):
-        dx = x[i] - xb[i]
-        dy = y[i] - yb[i]
-        d2 = dx * dx + dy * dy
-        if d2 > d2max:
-            d2max = d2
-    return 2.0 * math.sqrt(d2max) + 2.0 * (s - s_b) * rmax >= skin
-
-
-@njit(cache=True)
-def brute_force_pairs(x, y, r, L):
-    """Reference O(N^2 images^2) list of every overlapping image pair (i <= j, shift sx, sy).
-
-    For tests: an (M, 4) int64 array of (i, j, sx, sy) with |x_i - x_j + s L| < r_i + r_j."""
-    n = x.shape[0]
-    rmax = 0.0
-    for i in range(n):
-        rmax = max(rmax, r[i])
-    nimg = int(math.ceil(2.0 * rmax / L)) + 1
-    out = []
-    for i in range(n):
-        for j in range(i, n):
-            for sx in range(-nimg, nimg + 1):
-                for sy in range(-nimg, nimg + 1):
-                    if j == i and not (sx > 0 or (sx == 0 and sy > 0)):
-                        continue
-                    dx = x[i] - x[j] + sx * L
-                    dy = y[i] - y[j] + sy * L
-                    cut = r[i] + r[j]
-                    if dx * dx + dy * dy < cut * cut:
-                        out.append((i, j, sx, sy))
-    res = np.empty((len(out), 4), np.int64)
-    for k in range(len(out)):
-        for c in range(4):
-            res[k, c] = out[k][c]
-    return res
