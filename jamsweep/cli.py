@@ -3,7 +3,6 @@ library function, prints. Nothing imports this module."""
 
 from __future__ import annotations
 
-import csv
 import os
 import sys
 from pathlib import Path
@@ -13,7 +12,7 @@ import typer
 
 from jamsweep import __version__
 from jamsweep.config import Config, ConfigError, load_config
-from jamsweep.grid import RunSpec, expand_grid
+from jamsweep.grid import expand_grid
 
 app = typer.Typer(
     add_completion=False,
@@ -74,33 +73,6 @@ def plan(config: ConfigArg) -> None:
     )
 
 
-def _run_one(spec: RunSpec) -> dict:
-    from jamsweep.protocol import run_scene
-
-    res = run_scene(spec)
-    f = res.final
-    n = spec.n_particles
-    return dict(
-        run_id=spec.run_id,
-        rho=spec.rho,
-        phi=spec.phi,
-        seed=spec.seed,
-        n_particles=n,
-        status=res.status,
-        stop_reason=res.stop_reason,
-        message=res.message,
-        steps_growth=res.steps_growth,
-        steps_relax=res.steps_relax,
-        steps_fire=res.steps_fire,
-        wall_seconds=round(res.wall_seconds, 3),
-        kinetic_energy=f.get("kinetic_energy"),
-        elastic_energy=f.get("elastic_energy"),
-        pressure=f.get("pressure"),
-        z_all=2 * f["contacts"] / n if "contacts" in f else None,
-        **{f"restitution_{p}": round(e, 6) for p, e in res.restitutions.items()},
-    )
-
-
 def _warm_numba_cache() -> None:
     """Compile (or load) the kernels once before workers start, so they never compile at once."""
     from jamsweep.config import parse_config
@@ -116,19 +88,61 @@ def _warm_numba_cache() -> None:
     run_scene(expand_grid(tiny)[0])
 
 
+def _echo_runs(rows: list[dict]) -> None:
+    typer.echo(
+        f"{'rho':>5} {'phi':>7} {'seed':>4}  {'stop':<15} {'p':>10} {'z(all)':>7} "
+        f"{'steps':>9} {'wall s':>7}"
+    )
+    for r in rows:
+        p = "-" if r["pressure"] is None else f"{r['pressure']:.4g}"
+        z = "-" if r["z_all"] is None else f"{r['z_all']:.3f}"
+        typer.echo(
+            f"{r['rho']:5.3g} {r['phi']:7.5g} {r['seed']:4d}  {r['stop_reason']:<15} "
+            f"{p:>10} {z:>7} {r['steps']:9d} {r['wall_seconds']:7.1f}"
+        )
+
+
 @app.command()
 def run(
     config: ConfigArg,
     jobs: Annotated[int, typer.Option("--jobs", "-j", help="worker processes (0 = all cores)")] = 0,
+    force: Annotated[bool, typer.Option(help="redo complete runs too")] = False,
+    rerun_failed: Annotated[bool, typer.Option(help="redo runs that failed before")] = False,
 ) -> None:
-    """Run every point of the grid; write OUTPUT/summary.csv and print a summary."""
+    """Run every pending point of the grid into OUTPUT/runs/<run_id>.h5.
+
+    Complete runs (read from their files) are skipped unless --force; failed ones unless
+    --rerun-failed."""
     from joblib import Parallel, delayed
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
+    from jamsweep.runner import CAMPAIGN_FILE, execute, plan_runs
+    from jamsweep.store import StoreError
+
     cfg = _load(config)
     specs = expand_grid(cfg)
-    n_jobs = jobs if jobs > 0 else (os.cpu_count() or 1)
-    n_jobs = min(n_jobs, len(specs))
+    out = Path(cfg.output)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "runs").mkdir(exist_ok=True)
+        if not os.access(out / "runs", os.W_OK):
+            raise PermissionError(f"not writable: {out / 'runs'}")
+        work = plan_runs(specs, out, force=force, rerun_failed=rerun_failed)
+    except (OSError, StoreError) as err:
+        typer.echo(f"error: output directory {out}: {err}", err=True)
+        raise typer.Exit(2) from None
+    config_yaml = Path(config).read_text()
+    (out / CAMPAIGN_FILE).write_text(config_yaml)
+    typer.echo(
+        f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
+        f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "
+        f"-> {out / 'runs'}"
+    )
+    for spec, why in work.unreadable:
+        typer.echo(f"  redoing {spec.run_id}: {why}", err=True)
+    if not work.todo:
+        return
+    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work.todo))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
     _warm_numba_cache()
     rows: list[dict] = []
@@ -139,42 +153,60 @@ def run(
         TimeRemainingColumn(),
     )
     with Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar:
-        task = bar.add_task(f"{cfg.name}", total=len(specs))
+        task = bar.add_task(cfg.name, total=len(work.todo))
         results = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
-            delayed(_run_one)(s) for s in specs
+            delayed(execute)(s, out, config_yaml) for s in work.todo
         )
         for row in results:
             rows.append(row)
             bar.advance(task)
             if not sys.stderr.isatty():
                 typer.echo(
-                    f"[{len(rows)}/{len(specs)}] {row['run_id']} rho={row['rho']} "
+                    f"[{len(rows)}/{len(work.todo)}] {row['run_id']} rho={row['rho']} "
                     f"phi={row['phi']} seed={row['seed']}: {row['stop_reason']} "
                     f"({row['wall_seconds']:.1f} s)",
                     err=True,
                 )
     rows.sort(key=lambda r: (r["rho"], r["seed"], r["phi"]))
-    out = Path(cfg.output)
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / "summary.csv.tmp"
-    with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    tmp.replace(out / "summary.csv")
-    failed = [r for r in rows if r["status"] != "complete"]
-    typer.echo(
-        f"{'rho':>5} {'phi':>7} {'seed':>4}  {'stop':<15} {'p':>10} {'z(all)':>7} "
-        f"{'steps':>9} {'wall s':>7}"
-    )
-    for r in rows:
-        p = "-" if r["pressure"] is None else f"{r['pressure']:.4g}"
-        z = "-" if r["z_all"] is None else f"{r['z_all']:.3f}"
-        typer.echo(
-            f"{r['rho']:5.3g} {r['phi']:7.5g} {r['seed']:4d}  {r['stop_reason']:<15} "
-            f"{p:>10} {z:>7} {r['steps_growth'] + r['steps_relax'] + r['steps_fire']:9d} "
-            f"{r['wall_seconds']:7.1f}"
-        )
-    typer.echo(f"{len(rows) - len(failed)} complete, {len(failed)} failed -> {out / 'summary.csv'}")
+    _echo_runs(rows)
+    failed = [r for r in rows if r["status"] == "failed"]
+    typer.echo(f"{len(rows) - len(failed)} complete, {len(failed)} failed -> {out / 'runs'}")
     for r in failed:
-        typer.echo(f"  failed {r['run_id']}: {r['message']}", err=True)
+        typer.echo(f"  failed {r['run_id']}: {r['message'].splitlines()[0]}", err=True)
+
+
+@app.command()
+def status(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
+    """Count the runs of a campaign directory by state (reads file attributes only)."""
+    from collections import Counter
+
+    from jamsweep.runner import CAMPAIGN_FILE, plan_runs
+
+    campaign = directory / CAMPAIGN_FILE
+    if not campaign.exists():
+        typer.echo(
+            f"error: {directory}: no {CAMPAIGN_FILE} (not a jamsweep run directory)", err=True
+        )
+        raise typer.Exit(2)
+    cfg = _load(campaign)
+    specs = expand_grid(cfg)
+    work = plan_runs(specs, directory)
+    by_rho: Counter = Counter()
+    for group, specs_in in (
+        ("complete", work.complete),
+        ("failed", work.failed),
+        ("pending", work.todo),
+    ):
+        for s in specs_in:
+            by_rho[(s.rho, group)] += 1
+    typer.echo(
+        f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
+        f"{len(work.failed)} failed, {len(work.todo)} pending"
+    )
+    for rho in sorted({s.rho for s in specs}):
+        typer.echo(
+            f"  rho = {rho:g}: "
+            + ", ".join(f"{by_rho[(rho, g)]} {g}" for g in ("complete", "failed", "pending"))
+        )
+    for spec, why in work.unreadable:
+        typer.echo(f"  unreadable {spec.run_id}: {why}")

@@ -1,14 +1,13 @@
 """`jamsweep run` end to end on a tiny campaign, through typer's CliRunner."""
 
-import csv
-
 import yaml
 from typer.testing import CliRunner
 
 from jamsweep.cli import app
+from jamsweep.store import read_info
 
 
-def test_run_writes_a_summary(tmp_path):
+def test_run_writes_run_files(tmp_path):
     out = tmp_path / "out"
     cfg = {
         "name": "tiny",
@@ -21,12 +20,12 @@ def test_run_writes_a_summary(tmp_path):
     path.write_text(yaml.safe_dump(cfg))
     res = CliRunner().invoke(app, ["run", str(path), "-j", "1"])
     assert res.exit_code == 0, res.output
-    rows = list(csv.DictReader((out / "summary.csv").open()))
-    assert [r["phi"] for r in rows] == ["0.6", "0.9"]
-    assert rows[0]["stop_reason"] == "unjammed"
-    assert rows[1]["stop_reason"] == "force_tolerance" and float(rows[1]["pressure"]) > 0
+    infos = sorted((read_info(f) for f in (out / "runs").glob("*.h5")), key=lambda i: i.phi)
+    assert [i.phi for i in infos] == [0.6, 0.9]
+    assert infos[0].stop_reason == "unjammed" and infos[1].stop_reason == "force_tolerance"
     assert "2 complete, 0 failed" in res.output
-    assert not list(out.glob("*.tmp"))
+    assert not list((out / "runs").glob("*.tmp"))
+    assert (out / "campaign.yaml").read_text() == path.read_text()
 
 
 def test_version():

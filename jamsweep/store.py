@@ -1,0 +1,191 @@
+"""The run store: one self-describing HDF5 file per run, `DIR/runs/<run_id>.h5`.
+
+The only module that imports h5py. Files are written under a temporary name in the same directory
+and renamed when complete (os.replace is atomic on POSIX), so a file with the final name is always
+whole. The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when
+a field changes meaning or disappears (adding fields keeps it).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import socket
+import tempfile
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import h5py
+import numba
+import numpy as np
+
+from jamsweep import __version__
+from jamsweep.grid import RunSpec
+
+SCHEMA_VERSION = 1
+RUNS = "runs"
+
+
+class StoreError(RuntimeError):
+    """A run file that cannot be read or trusted; the message names the file."""
+
+
+def run_path(directory: Path, run_id: str) -> Path:
+    return Path(directory) / RUNS / f"{run_id}.h5"
+
+
+def _dataset(group: h5py.Group, name: str, data, units: str, meaning: str) -> None:
+    ds = group.create_dataset(name, data=np.asarray(data))
+    ds.attrs["units"] = units
+    ds.attrs["meaning"] = meaning
+
+
+def write_run(directory: Path, result, config_yaml: str = "") -> Path:
+    """Write a SceneResult atomically to DIR/runs/<run_id>.h5 and return the path."""
+    spec: RunSpec = result.spec
+    final = run_path(directory, spec.run_id)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{spec.run_id}.", suffix=".h5.tmp", dir=final.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write_contents(f, result, config_yaml)
+        os.replace(tmp, final)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return final
+
+
+def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
+    spec: RunSpec = result.spec
+    a = f.attrs
+    a["schema_version"] = SCHEMA_VERSION
+    a["jamsweep_version"] = __version__
+    a["run_id"] = spec.run_id
+    a["seed"] = spec.seed
+    a["rho"] = spec.rho
+    a["phi"] = spec.phi
+    a["n_particles"] = spec.n_particles
+    a["k_n"] = spec.k_n
+    a["eta_n"] = spec.eta_n
+    a["growth_rate"] = spec.growth_rate
+    a["initial_fraction"] = spec.initial_fraction
+    a["init"] = spec.init
+    a["relax_method"] = spec.relax.method
+    a["dt"] = result.h
+    a["t_c"] = result.contact_times["ss"]
+    for pair in ("ss", "ls", "ll"):
+        a[f"restitution_{pair}"] = result.restitutions[pair]
+        a[f"t_c_{pair}"] = result.contact_times[pair]
+    a["box_length"] = result.box_length
+    a["status"] = result.status
+    a["stop_reason"] = result.stop_reason
+    a["message"] = result.message
+    a["wall_seconds"] = result.wall_seconds
+    a["steps"] = result.steps_growth + result.steps_relax + result.steps_fire
+    a["steps_growth"] = result.steps_growth
+    a["steps_relax"] = result.steps_relax
+    a["steps_fire"] = result.steps_fire
+    a["relax_time"] = result.relax_time
+    a["rebuilds"] = result.rebuilds
+    a["config_yaml"] = config_yaml
+    a["spec_json"] = json.dumps(spec.model_dump(mode="json"), sort_keys=True)
+    a["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
+    a["host"] = socket.gethostname()
+    a["python_version"] = platform.python_version()
+    a["numpy_version"] = np.__version__
+    a["numba_version"] = numba.__version__
+    a["h5py_version"] = h5py.__version__
+
+    g = f.create_group("initial")
+    _dataset(g, "positions", result.initial_positions, "l_u", "positions at t = 0, id order")
+    _dataset(g, "diameters", result.diameters * spec.initial_fraction, "l_u", "sigma_i(0)")
+    g = f.create_group("final")
+    _dataset(g, "positions", result.final_positions, "l_u", "static state, wrapped into [0, L)")
+    _dataset(g, "velocities", result.final_velocities, "l_u/t_u", "velocities of the final state")
+    _dataset(g, "diameters", result.diameters, "l_u", "sigma_i(t_0): 1 (large) or 1/rho (small)")
+    for key, val in result.final.items():
+        g.attrs[key] = val
+    g = f.create_group("series")
+    units = {
+        "time": "t_u",
+        "kinetic_energy": "m_u l_u^2/t_u^2 per particle",
+        "elastic_energy": "m_u l_u^2/t_u^2 per particle",
+        "phi": "1",
+        "pressure": "m_u/t_u^2 (2D)",
+        "contacts": "pairs",
+    }
+    for key, val in result.series.items():
+        _dataset(g, key, val, units[key], f"{key} sampled every {spec.series_interval} t_u")
+    g = f.create_group("snapshots/growth_end")
+    g.attrs["time"] = result.steps_growth * result.h
+    _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
+    _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
+    f.create_group("observables")  # filled by the analysis step
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """The attributes of a run file that status and resume need (no datasets are read)."""
+
+    path: Path
+    run_id: str
+    status: str
+    stop_reason: str
+    rho: float
+    phi: float
+    seed: int
+
+
+def read_info(path: Path) -> RunInfo:
+    """Root attributes of a run file; StoreError (naming the file) if it is not a valid one."""
+    try:
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            version = a.get("schema_version")
+            if version is None:
+                raise StoreError(f"{path}: not a jamsweep run file (no schema_version)")
+            if int(version) > SCHEMA_VERSION:
+                raise StoreError(
+                    f"{path}: schema {version} is newer than this jamsweep "
+                    f"({SCHEMA_VERSION}); upgrade jamsweep"
+                )
+            return RunInfo(
+                path=Path(path),
+                run_id=str(a["run_id"]),
+                status=str(a["status"]),
+                stop_reason=str(a["stop_reason"]),
+                rho=float(a["rho"]),
+                phi=float(a["phi"]),
+                seed=int(a["seed"]),
+            )
+    except (OSError, KeyError) as err:
+        raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
+
+
+def read_run(path: Path) -> dict:
+    """Everything in a run file as plain Python/numpy objects (for tests and analysis)."""
+    read_info(path)
+    out: dict = {}
+    with h5py.File(path, "r") as f:
+        out["attrs"] = {k: _plain(v) for k, v in f.attrs.items()}
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                out[name] = obj[()]
+            elif obj.attrs:
+                out[f"{name}@attrs"] = {k: _plain(v) for k, v in obj.attrs.items()}
+
+        f.visititems(visit)
+    return out
+
+
+def _plain(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, bytes):
+        return v.decode()
+    return v

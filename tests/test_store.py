@@ -1,0 +1,171 @@
+"""The HDF5 run store: atomic, self-describing files; status read from files; resume skips."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import make_spec
+from typer.testing import CliRunner
+
+from jamsweep.cli import app
+from jamsweep.protocol import run_scene
+from jamsweep.runner import execute, plan_runs, run_lock
+from jamsweep.store import SCHEMA_VERSION, StoreError, read_info, read_run, run_path, write_run
+
+DATA = Path(__file__).parent / "data"
+REQUIRED_ATTRS = [
+    "schema_version",
+    "jamsweep_version",
+    "run_id",
+    "seed",
+    "rho",
+    "phi",
+    "n_particles",
+    "k_n",
+    "eta_n",
+    "growth_rate",
+    "dt",
+    "t_c",
+    "restitution_ss",
+    "restitution_ls",
+    "restitution_ll",
+    "box_length",
+    "status",
+    "stop_reason",
+    "wall_seconds",
+    "steps",
+    "config_yaml",
+    "spec_json",
+    "created_utc",
+    "host",
+    "numpy_version",
+    "numba_version",
+    "h5py_version",
+]
+REQUIRED_DATASETS = [
+    "initial/positions",
+    "initial/diameters",
+    "final/positions",
+    "final/velocities",
+    "final/diameters",
+    "series/time",
+    "series/kinetic_energy",
+    "series/elastic_energy",
+    "series/phi",
+    "series/pressure",
+    "series/contacts",
+    "snapshots/growth_end/positions",
+]
+
+
+@pytest.fixture(scope="module")
+def result():
+    return run_scene(
+        make_spec(
+            system={"n_particles": 32},
+            grid={"phi": [0.88]},
+            relax={"method": "hybrid", "damped_time": 1.0},
+        )
+    )
+
+
+def test_round_trip(tmp_path, result):
+    path = write_run(tmp_path, result, "name: x\n")
+    assert path == run_path(tmp_path, result.spec.run_id)
+    assert [p.name for p in path.parent.iterdir()] == [path.name]  # no temporary left
+    data = read_run(path)
+    for key in REQUIRED_ATTRS:
+        assert key in data["attrs"], key
+    for key in REQUIRED_DATASETS:
+        assert key in data, key
+    assert data["attrs"]["status"] == "complete"
+    assert data["attrs"]["schema_version"] == SCHEMA_VERSION
+    assert np.array_equal(data["final/positions"], result.final_positions)
+    assert data["final/positions"].shape == (32, 2)
+    assert data["attrs"]["restitution_ss"] == pytest.approx(result.restitutions["ss"])
+    import h5py
+
+    with h5py.File(path) as f:
+        assert "observables" in f  # reserved for the analysis step
+    info = read_info(path)
+    assert info.run_id == result.spec.run_id and info.status == "complete"
+
+
+def test_committed_schema_1_file_still_reads():
+    """A file written by schema 1 is kept in tests/data: later versions must still read it."""
+    path = DATA / "run_schema1.h5"
+    info = read_info(path)
+    assert info.status == "complete"
+    data = read_run(path)
+    for key in REQUIRED_DATASETS:
+        assert key in data, key
+
+
+def test_unreadable_files_name_the_file(tmp_path):
+    bad = tmp_path / "runs" / "abc.h5"
+    bad.parent.mkdir()
+    bad.write_bytes(b"not hdf5 at all")
+    with pytest.raises(StoreError, match="abc.h5"):
+        read_info(bad)
+
+
+def test_plan_skips_complete_and_redoes_corrupt(tmp_path, result):
+    spec = result.spec
+    write_run(tmp_path, result)
+    assert plan_runs([spec], tmp_path).complete == [spec]
+    assert plan_runs([spec], tmp_path, force=True).todo == [spec]
+    path = run_path(tmp_path, spec.run_id)
+    path.write_bytes(path.read_bytes()[:500])  # truncated file
+    p = plan_runs([spec], tmp_path)
+    assert p.todo == [spec] and p.unreadable
+
+
+def test_failed_runs_are_files_and_rerun_only_on_request(tmp_path):
+    spec = make_spec(grid={"phi": [0.9]}, integration={"dt_fraction": 0.5})
+    row = execute(spec, tmp_path)
+    assert row["status"] == "failed"
+    assert read_info(run_path(tmp_path, spec.run_id)).stop_reason.startswith("failed:")
+    assert plan_runs([spec], tmp_path).failed == [spec]
+    assert plan_runs([spec], tmp_path, rerun_failed=True).todo == [spec]
+
+
+def test_lock_keeps_a_second_process_out(tmp_path):
+    spec = make_spec()
+    with run_lock(tmp_path, spec.run_id) as mine:
+        assert mine
+        assert execute(spec, tmp_path)["status"] == "locked"
+    assert not run_path(tmp_path, spec.run_id).exists()
+
+
+def test_cli_run_twice_skips_complete_runs(tmp_path):
+    out = tmp_path / "out"
+    cfg = {
+        "name": "tiny",
+        "output": str(out),
+        "system": {"n_particles": 32},
+        "grid": {"phi": [0.6, 0.9], "seeds": [1]},
+        "relax": {"method": "hybrid", "damped_time": 1.0},
+    }
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = CliRunner().invoke(app, ["run", str(path), "-j", "1"])
+    assert res.exit_code == 0, res.output
+    files = sorted((out / "runs").glob("*.h5"))
+    assert len(files) == 2
+    stamps = [f.stat().st_mtime_ns for f in files]
+    res = CliRunner().invoke(app, ["run", str(path), "-j", "1"])
+    assert res.exit_code == 0 and "2 complete" in res.output and "0 to run" in res.output
+    assert [f.stat().st_mtime_ns for f in files] == stamps
+    res = CliRunner().invoke(app, ["status", str(out)])
+    assert res.exit_code == 0 and "2 complete, 0 failed, 0 pending" in res.output
+
+
+def test_cli_unusable_output_directory(tmp_path):
+    """An output path that cannot be a directory (under a regular file): exit 2, named."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump({"output": str(blocker / "out")}))
+    res = CliRunner().invoke(app, ["run", str(cfg)])
+    assert res.exit_code == 2 and "output directory" in res.output
