@@ -1,7 +1,7 @@
 """Campaign execution: which runs are pending, and running one of them into the store.
 
 Status is read from the run files only (never a database): a run is complete iff
-DIR/runs/<run_id>.h5 exists and says so. A per-run lock (flock on DIR/runs/<run_id>.lock, released
+DIR/runs/<run_id>.h5 exists and says so. A per-run lock (flock on DIR/locks/<run_id>.lock, released
 by the kernel when its process dies) keeps two invocations or shards from running the same run.
 """
 
@@ -15,9 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from jamsweep.grid import RunSpec
-from jamsweep.store import RUNS, StoreError, read_info, run_path, write_run
+from jamsweep.store import StoreError, read_info, run_path, write_run
 
 CAMPAIGN_FILE = "campaign.yaml"
+LOCKS = "locks"
 
 
 @dataclass
@@ -60,7 +61,7 @@ def plan_runs(
 @contextmanager
 def run_lock(directory: Path, run_id: str) -> Iterator[bool]:
     """Yields True if this process holds the run's lock, False if another process does."""
-    lock = Path(directory) / RUNS / f"{run_id}.lock"
+    lock = Path(directory) / LOCKS / f"{run_id}.lock"
     lock.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
     try:
