@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 import sys
+import time
+from collections import Counter
 from pathlib import Path
 from typing import Annotated
 
@@ -108,6 +110,16 @@ def run(
     jobs: Annotated[int, typer.Option("--jobs", "-j", help="worker processes (0 = all cores)")] = 0,
     force: Annotated[bool, typer.Option(help="redo complete runs too")] = False,
     rerun_failed: Annotated[bool, typer.Option(help="redo runs that failed before")] = False,
+    checkpoint_every: Annotated[
+        str, typer.Option(help="wall time between restart points of a run (90s, 10m, ...)")
+    ] = "10m",
+    max_wall: Annotated[
+        str | None,
+        typer.Option(
+            help="budget for this invocation (e.g. 3h): finish what fits, "
+            "checkpoint the rest, exit 0"
+        ),
+    ] = None,
 ) -> None:
     """Run every pending point of the grid into OUTPUT/runs/<run_id>.h5.
 
@@ -116,9 +128,16 @@ def run(
     from joblib import Parallel, delayed
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
-    from jamsweep.runner import CAMPAIGN_FILE, execute, plan_runs
+    from jamsweep.runner import CAMPAIGN_FILE, execute, parse_duration, plan_runs
     from jamsweep.store import StoreError
 
+    t_begin = time.monotonic()
+    try:
+        every = parse_duration(checkpoint_every)
+        budget = parse_duration(max_wall) if max_wall else None
+    except ValueError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
     cfg = _load(config)
     specs = expand_grid(cfg)
     out = Path(cfg.output)
@@ -155,7 +174,10 @@ def run(
     with Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar:
         task = bar.add_task(cfg.name, total=len(work.todo))
         results = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
-            delayed(execute)(s, out, config_yaml) for s in work.todo
+            delayed(execute)(
+                s, out, config_yaml, every, None if budget is None else t_begin + budget
+            )
+            for s in work.todo
         )
         for row in results:
             rows.append(row)
@@ -169,8 +191,13 @@ def run(
                 )
     rows.sort(key=lambda r: (r["rho"], r["seed"], r["phi"]))
     _echo_runs(rows)
+    counts = Counter(r["status"] for r in rows)
     failed = [r for r in rows if r["status"] == "failed"]
-    typer.echo(f"{len(rows) - len(failed)} complete, {len(failed)} failed -> {out / 'runs'}")
+    shown = ("complete", "failed", "checkpointed", "not started", "locked")
+    summary = ", ".join(f"{counts[k]} {k}" for k in shown if counts[k] or k in shown[:2])
+    typer.echo(f"{summary} -> {out / 'runs'}")
+    if counts["checkpointed"] or counts["not started"]:
+        typer.echo("run the same command again to continue", err=True)
     for r in failed:
         typer.echo(f"  failed {r['run_id']}: {r['message'].splitlines()[0]}", err=True)
 
@@ -178,8 +205,6 @@ def run(
 @app.command()
 def status(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
     """Count the runs of a campaign directory by state (reads file attributes only)."""
-    from collections import Counter
-
     from jamsweep.runner import CAMPAIGN_FILE, plan_runs
 
     campaign = directory / CAMPAIGN_FILE
@@ -210,3 +235,7 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
         )
     for spec, why in work.unreadable:
         typer.echo(f"  unreadable {spec.run_id}: {why}")
+
+
+if __name__ == "__main__":
+    app()

@@ -61,6 +61,10 @@ class UnjammedWatch:
         return t_relax - self.since >= self.window
 
 
+class Interrupted(Exception):
+    """A run asked to stop (signal or wall-time budget) after writing its checkpoint."""
+
+
 class SimulationFailure(RuntimeError):
     """Numerical failure (non-finite values, runaway overlap): the run stops with this reason."""
 
@@ -194,6 +198,29 @@ class State:
             self.rebuilds,
         )
         return status, done
+
+    def reference_separations(self) -> tuple[np.ndarray, np.ndarray]:
+        """FIRE's per-pair reference separations of the current list and positions."""
+        dx0 = np.empty(self.pairs.shape[1])
+        dy0 = np.empty(self.pairs.shape[1])
+        contact.reference_separations(
+            self.x, self.y, self.L, self.nb_start, self.pairs, self.shift, dx0, dy0
+        )
+        return dx0, dy0
+
+    def restore_list(self, skin: float) -> None:
+        """Rebuild the Verlet list from the stored build positions xb, yb (a checkpoint)."""
+        self.pairs, self.shift = neighbors.build_list(
+            self.xb,
+            self.yb,
+            self.R,
+            self.L,
+            float(self.s_build[0]),
+            skin,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+        )
 
     def forces_by_id(self) -> np.ndarray:
         return np.stack([self.by_id(self.P[FX]), self.by_id(self.P[FY])], axis=1)
@@ -331,6 +358,20 @@ class Scene:
         )
         self.checks = 0
         self.steps_fire = 0
+        # Everything below is what a checkpoint must hold to resume bit for bit (checkpoint.py).
+        self.phase = "growth"  # growth -> damped -> fire (by relax.method) -> done
+        self.relax_start: int | None = None  # step at which damped relaxation began
+        r = spec.relax
+        self.watch = UnjammedWatch(
+            r.unjammed_min_time, r.unjammed_ratio, r.unjammed_ke, r.unjammed_window
+        )
+        self.fire_state: np.ndarray | None = None  # [dt, alpha, n_positive] once FIRE started
+        self.growth_positions: np.ndarray | None = None
+        self.growth_velocities: np.ndarray | None = None
+        self.wall_before = 0.0  # seconds spent before the last resume
+        self.checkpointer = None  # set by the runner: checkpoint.Checkpointer
+        self.t_start = time.perf_counter()
+        self.fire_chunk = 10_000  # FIRE iterations between checks for a checkpoint
 
     # -- set-up -----------------------------------------------------------------------------
     def _make_state(self) -> State:
@@ -404,34 +445,36 @@ class Scene:
         ):
             self.series[key].append(val)
 
-    def _report(self, phase: str, fraction: float) -> None:
+    def _report(self, phase: str, fraction: float, st: State) -> None:
+        """Between chunks: progress, and a checkpoint when one is due (may raise Interrupted)."""
         if self.progress is not None:
             self.progress(phase, fraction)
+        if self.checkpointer is not None:
+            self.checkpointer.at_chunk_end(self, st)
 
     # -- phases -----------------------------------------------------------------------------
     def _grow(self, st: State) -> None:
         every = self.spec.integration.check_interval
         while self.step < self.n_growth:
             self._md(st, min(every, self.n_growth - self.step))
-            self._report("growth", self.step / self.n_growth)
+            if self.step < self.n_growth:
+                self._report("growth", self.step / self.n_growth, st)
 
     def _relax_damped(self, st: State, max_steps: int, stop_on_ke: bool) -> tuple[str, dict]:
         """Damped MD after growth. Returns (stop reason, last measures)."""
         r = self.spec.relax
         every = self.spec.integration.check_interval
-        start = self.step
-        watch = UnjammedWatch(
-            r.unjammed_min_time, r.unjammed_ratio, r.unjammed_ke, r.unjammed_window
-        )
+        if self.relax_start is None:
+            self.relax_start = self.step
+        start = self.relax_start
         m: dict = {}
         while self.step - start < max_steps:
             m = self._md(st, min(every, max_steps - (self.step - start)))
             t_relax = (self.step - start) * self.h
-            self._report("relax", (self.step - start) / max_steps)
             if r.early_stop_unjammed:
                 if m["elastic_energy"] / self.spec.k_n < r.unjammed_energy:
                     return UNJAMMED, m
-                if watch.unjammed(t_relax, m["elastic_energy"], m["kinetic_energy"]):
+                if self.watch.unjammed(t_relax, m["elastic_energy"], m["kinetic_energy"]):
                     return UNJAMMED, m
             if stop_on_ke:
                 k = m["kinetic_energy"]
@@ -439,30 +482,25 @@ class Scene:
                     k = m["kinetic_energy_network"]  # free rattlers never lose their energy
                 if k < r.ke_threshold:
                     return KE_THRESHOLD, m
+            if self.step - start < max_steps:
+                self._report("relax", (self.step - start) / max_steps, st)
+        if not m:  # resumed exactly at the end of the phase
+            m = st.stats(1.0, self.spec.k_n)
         return MAX_TIME, m
 
     def _relax_fire(self, st: State) -> tuple[str, dict]:
         r, spec = self.spec.relax, self.spec
-        st.P[VX] = 0.0
-        st.P[VY] = 0.0
-        st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(
-            st.x,
-            st.y,
-            st.R,
-            st.P,
-            st.ids,
-            st.xb,
-            st.yb,
-            st.nb_start,
-            st.pairs,
-            st.shift,
-            st.L,
-            spec.integration.skin,
-        )
-        st.s_build[0] = 1.0
-        fire_state = np.array([self.h, fire.ALPHA_START, 0.0])
-        chunk = 10_000
+        if self.fire_state is not None:  # resumed: list and reference separations from x, xb
+            dx0, dy0 = st.reference_separations()
+        else:
+            st.P[VX] = 0.0
+            st.P[VY] = 0.0
+            dx0, dy0 = self._fire_prepare(st)
+            self.fire_state = np.array([self.h, fire.ALPHA_START, 0.0])
+        fire_state = self.fire_state
+        chunk = self.fire_chunk
         status = fire.FIRE_RUNNING
+        fmax = mean_f = 0.0
         while self.steps_fire < r.fire_max_steps:
             n = min(chunk, r.fire_max_steps - self.steps_fire)
             (status, done, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0, dy0) = (
@@ -491,9 +529,9 @@ class Scene:
                 )
             )
             self.steps_fire += done
-            self._report("fire", self.steps_fire / r.fire_max_steps)
             if status != fire.FIRE_RUNNING:
                 break
+            self._report("fire", self.steps_fire / r.fire_max_steps, st)
         fire.fold_displacements(st.x, st.y, st.P)
         st.P[VX] = 0.0  # FIRE's velocities are fictitious: the minimum is a static state
         st.P[VY] = 0.0
@@ -511,31 +549,54 @@ class Scene:
         )
         return reason, m
 
+    def _fire_prepare(self, st: State) -> tuple[np.ndarray, np.ndarray]:
+        st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(
+            st.x,
+            st.y,
+            st.R,
+            st.P,
+            st.ids,
+            st.xb,
+            st.yb,
+            st.nb_start,
+            st.pairs,
+            st.shift,
+            st.L,
+            self.spec.integration.skin,
+        )
+        st.s_build[0] = 1.0
+        return dx0, dy0
+
     def _relax(self, st: State) -> tuple[str, dict]:
         r = self.spec.relax
-        if r.method == "damped":
-            return self._relax_damped(st, self.spec.max_relax_steps, stop_on_ke=True)
-        if r.method == "hybrid":
+        if self.phase == "damped":
+            if r.method == "damped":
+                return self._relax_damped(st, self.spec.max_relax_steps, stop_on_ke=True)
             steps = min(int(round(r.damped_time / self.h)), self.spec.max_relax_steps)
             reason, m = self._relax_damped(st, steps, stop_on_ke=False)
             if reason == UNJAMMED:
                 return reason, m
+            self.phase = "fire"
         return self._relax_fire(st)
 
     def run(self) -> SceneResult:
         spec = self.spec
-        t0 = time.perf_counter()
+        self.t_start = time.perf_counter()
         status, reason, message = "complete", "", ""
         st = None
-        growth_pos = growth_vel = None
         final: dict = {}
         try:
-            st = self._make_state()
-            self._grow(st)
-            growth_pos, growth_vel = st.positions(), st.velocities()
+            resumed = self.checkpointer.resume(self) if self.checkpointer is not None else None
+            st = resumed or self._make_state()
+            if self.phase == "growth":
+                self._grow(st)
+                self.growth_positions, self.growth_velocities = st.positions(), st.velocities()
+                self.phase = "fire" if spec.relax.method == "fire" else "damped"
             reason, final = self._relax(st)
         except SimulationFailure as err:
             status, reason, message = "failed", f"failed:{err.reason}", str(err)
+        except Interrupted:
+            raise  # the checkpoint is on disk; the runner reports it
         except Exception as err:  # a bug or an unforeseen input must not stop a campaign
             status, reason = "failed", "failed:internal"
             message = f"{type(err).__name__}: {err}\n{traceback.format_exc()}"
@@ -551,8 +612,8 @@ class Scene:
             h=self.h,
             initial_positions=getattr(self, "initial_positions", nan2),
             diameters=getattr(self, "diameters", np.full(n, np.nan)),
-            growth_positions=growth_pos if growth_pos is not None else nan2,
-            growth_velocities=growth_vel if growth_vel is not None else nan2,
+            growth_positions=nan2 if self.growth_positions is None else self.growth_positions,
+            growth_velocities=nan2 if self.growth_velocities is None else self.growth_velocities,
             final_positions=st.positions() if ok_state else nan2,
             final_velocities=st.velocities() if ok_state else nan2,
             series={k: np.asarray(v) for k, v in self.series.items()},
@@ -561,7 +622,7 @@ class Scene:
             steps_fire=self.steps_fire,
             relax_time=max(0, self.step - self.n_growth) * self.h,
             rebuilds=int(st.rebuilds[0]) if st is not None else 0,
-            wall_seconds=time.perf_counter() - t0,
+            wall_seconds=self.wall_before + time.perf_counter() - self.t_start,
             final=final,
             contact_times=spec.contact_times(),
             restitutions=spec.restitutions(),

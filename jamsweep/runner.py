@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import fcntl
 import os
+import signal
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -78,39 +80,66 @@ def run_lock(directory: Path, run_id: str) -> Iterator[bool]:
         os.close(fd)
 
 
-def execute(spec: RunSpec, directory: Path, config_yaml: str = "") -> dict:
-    """Run one spec and write its file; a summary row. Skips (status 'locked') when another
-    process holds the run."""
-    from jamsweep.protocol import run_scene
-
-    with run_lock(directory, spec.run_id) as mine:
-        if not mine:
-            return dict(
-                run_id=spec.run_id,
-                rho=spec.rho,
-                phi=spec.phi,
-                seed=spec.seed,
-                status="locked",
-                stop_reason="running elsewhere",
-                message="",
-                steps=0,
-                wall_seconds=0.0,
-                pressure=None,
-                z_all=None,
-            )
-        res = run_scene(spec)
-        write_run(directory, res, config_yaml)
-    f = res.final
+def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
+    f = res.final if res is not None else {}
     return dict(
         run_id=spec.run_id,
         rho=spec.rho,
         phi=spec.phi,
         seed=spec.seed,
-        status=res.status,
-        stop_reason=res.stop_reason,
-        message=res.message,
-        steps=res.steps_growth + res.steps_relax + res.steps_fire,
-        wall_seconds=round(res.wall_seconds, 3),
+        status=status,
+        stop_reason=reason,
+        message=res.message if res is not None else "",
+        steps=res.steps_growth + res.steps_relax + res.steps_fire if res is not None else 0,
+        wall_seconds=round(res.wall_seconds, 3) if res is not None else 0.0,
         pressure=f.get("pressure"),
         z_all=2 * f["contacts"] / spec.n_particles if "contacts" in f else None,
     )
+
+
+def execute(
+    spec: RunSpec,
+    directory: Path,
+    config_yaml: str = "",
+    checkpoint_every: float = 600.0,
+    deadline: float | None = None,
+) -> dict:
+    """Run one spec (resuming its checkpoint if there is one) and write its file; a summary row.
+
+    status 'locked': another process holds the run; 'checkpointed': it stopped on a signal or at
+    the wall-time `deadline` (a time.monotonic() value) and left a checkpoint; 'not started':
+    the deadline had passed before it began."""
+    from jamsweep.checkpoint import Checkpointer, checkpoint_path
+    from jamsweep.protocol import Interrupted, Scene
+
+    if deadline is not None and time.monotonic() >= deadline:
+        return _row(spec, "not started", "wall-time budget used up")
+    with run_lock(directory, spec.run_id) as mine:
+        if not mine:
+            return _row(spec, "locked", "running elsewhere")
+        cp = Checkpointer(checkpoint_path(directory, spec.run_id), checkpoint_every, deadline)
+        old_handlers = cp.install_signal_handlers()
+        try:
+            scene = Scene(spec)
+            scene.checkpointer = cp
+            res = scene.run()
+        except Interrupted as why:
+            return _row(spec, "checkpointed", str(why))
+        finally:
+            for sig, handler in old_handlers.items():
+                signal.signal(sig, handler)
+        write_run(directory, res, config_yaml)
+        cp.remove()
+    return _row(spec, res.status, res.stop_reason, res)
+
+
+def parse_duration(text: str) -> float:
+    """'90s', '45m', '3h', '1d' or plain seconds -> seconds."""
+    units = {"s": 1, "m": 60, "h": 3600, "d": 86400}
+    t = text.strip().lower()
+    try:
+        if t and t[-1] in units:
+            return float(t[:-1]) * units[t[-1]]
+        return float(t)
+    except ValueError:
+        raise ValueError(f"not a duration: {text!r} (use e.g. 90s, 45m, 3h)") from None

@@ -168,6 +168,35 @@ def build_image_list(x, y, R, L, s_b, skin, nb_start, pairs, shift):
 
 
 @njit(cache=True)
+def _cells_for(L, R, s_b, skin):
+    rmax = 0.0
+    for i in range(R.shape[0]):
+        rmax = max(rmax, R[i])
+    return cells_per_side(L, 2.0 * s_b * rmax + skin)
+
+
+@njit(cache=True)
+def build_list(x, y, R, L, s_b, skin, nb_start, pairs, shift):
+    """The Verlet list of particles that are wrapped and already sorted by cell (as `rebuild`
+    leaves them, or as a checkpoint stored xb, yb): the same list, bit for bit, as the one built
+    at that time. Returns the (possibly reallocated) (pairs, shift)."""
+    nc = _cells_for(L, R, s_b, skin)
+    cell_start = np.zeros(1, np.int64)
+    if nc >= 3:
+        _, cell_start = cell_order(x, y, L, nc)  # a stable sort of sorted data: identity
+    while True:
+        if nc >= 3:
+            k = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
+        else:
+            k = build_image_list(x, y, R, L, s_b, skin, nb_start, pairs, shift)
+        if k <= pairs.shape[1]:
+            return pairs, shift
+        cap = k + k // 4 + 16  # room to grow before the next reallocation
+        pairs = np.empty((2, cap), pairs.dtype)
+        shift = np.empty((2, cap), shift.dtype)
+
+
+@njit(cache=True)
 def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, pairs, shift):
     """Wrap, sort by cell, permute every per-particle array, rebuild the list, store xb, yb.
 
@@ -176,13 +205,9 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
     Returns the (possibly reallocated) (pairs, shift)."""
     n = x.shape[0]
     wrap_positions(x, y, L)
-    rmax = 0.0
-    for i in range(n):
-        rmax = max(rmax, R[i])
-    nc = cells_per_side(L, 2.0 * s_b * rmax + skin)
-    cell_start = np.zeros(1, np.int64)
+    nc = _cells_for(L, R, s_b, skin)
     if nc >= 3:
-        perm, cell_start = cell_order(x, y, L, nc)
+        perm, _ = cell_order(x, y, L, nc)
         tmp = np.empty(n, np.float64)
         permute(x, perm, tmp)
         permute(y, perm, tmp)
@@ -191,16 +216,7 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
             permute(particle_arrays[a], perm, tmp)
         itmp = np.empty(n, np.int64)
         permute(id_array, perm, itmp)
-    while True:
-        if nc >= 3:
-            k = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
-        else:
-            k = build_image_list(x, y, R, L, s_b, skin, nb_start, pairs, shift)
-        if k <= pairs.shape[1]:
-            break
-        cap = k + k // 4 + 16  # room to grow before the next reallocation
-        pairs = np.empty((2, cap), pairs.dtype)
-        shift = np.empty((2, cap), shift.dtype)
+    pairs, shift = build_list(x, y, R, L, s_b, skin, nb_start, pairs, shift)
     xb[:] = x
     yb[:] = y
     return pairs, shift

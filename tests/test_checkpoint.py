@@ -1,0 +1,180 @@
+"""Checkpoints: a resumed run ends bitwise where the uninterrupted run ends."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import make_spec
+
+from jamsweep.checkpoint import Checkpointer, checkpoint_path
+from jamsweep.config import load_config
+from jamsweep.grid import expand_grid
+from jamsweep.protocol import Interrupted, Scene, run_scene
+from jamsweep.store import read_run, run_path
+
+
+class StopAfter(Checkpointer):
+    """Checkpoint and stop at the n-th chunk end of a given phase."""
+
+    def __init__(self, path, phase, n):
+        super().__init__(path, every=float("inf"))
+        self.phase, self.n, self.seen = phase, n, 0
+
+    def at_chunk_end(self, scene, st):
+        if scene.phase == self.phase:
+            self.seen += 1
+            self.stop_requested = self.seen >= self.n
+        super().at_chunk_end(scene, st)
+
+
+def finish(spec, path, fire_chunk=10_000):
+    scene = Scene(spec)
+    scene.fire_chunk = fire_chunk
+    scene.checkpointer = Checkpointer(path, every=float("inf"))
+    return scene.run()
+
+
+def assert_same(a, b):
+    assert a.stop_reason == b.stop_reason
+    for key in ("final_positions", "final_velocities", "growth_positions"):
+        assert np.array_equal(getattr(a, key), getattr(b, key)), key
+    assert (a.steps_growth, a.steps_relax, a.steps_fire) == (
+        b.steps_growth,
+        b.steps_relax,
+        b.steps_fire,
+    )
+    for key in a.series:
+        assert np.array_equal(a.series[key], b.series[key]), key
+    assert a.final == b.final
+
+
+@pytest.mark.parametrize("phase,n", [("growth", 100), ("damped", 30), ("fire", 1)])
+def test_resume_in_every_phase_is_bitwise(tmp_path, phase, n):
+    spec = make_spec(grid={"phi": [0.86]}, relax={"method": "hybrid", "damped_time": 8.0})
+    ref = Scene(spec)
+    ref.fire_chunk = 50
+    ref = ref.run()
+    path = tmp_path / "cp.npz"
+    scene = Scene(spec)
+    scene.fire_chunk = 50
+    scene.checkpointer = StopAfter(path, phase, n)
+    with pytest.raises(Interrupted):
+        scene.run()
+    assert path.exists()
+    assert_same(finish(spec, path, fire_chunk=50), ref)
+
+
+class StopWhenWatching(Checkpointer):
+    """Checkpoint and stop a few chunks after the unjammed watch has started its window."""
+
+    def __init__(self, path):
+        super().__init__(path, every=float("inf"))
+        self.chunks_watching = 0
+
+    def at_chunk_end(self, scene, st):
+        if scene.watch.since is not None:
+            self.chunks_watching += 1
+            self.stop_requested = self.chunks_watching >= 5
+        super().at_chunk_end(scene, st)
+
+
+def test_damped_resume_keeps_the_unjammed_watch(tmp_path):
+    relax = {"unjammed_ke": 1.0, "unjammed_min_time": 0.5, "unjammed_window": 1.0}
+    spec = make_spec(grid={"phi": [0.8]}, relax=relax)
+    ref = run_scene(spec)
+    assert ref.stop_reason == "unjammed"
+    path = tmp_path / "cp.npz"
+    scene = Scene(spec)
+    scene.checkpointer = StopWhenWatching(path)
+    with pytest.raises(Interrupted):
+        scene.run()
+    assert scene.watch.since is not None
+    assert_same(finish(spec, path), ref)
+
+
+def test_foreign_or_broken_checkpoint_is_ignored(tmp_path):
+    spec = make_spec(relax={"max_time": 1.0})
+    path = tmp_path / "cp.npz"
+    path.write_bytes(b"garbage")
+    assert_same(finish(spec, path), run_scene(spec))
+
+
+def _campaign(tmp_path: Path) -> Path:
+    cfg = {
+        "name": "kill",
+        "output": str(tmp_path / "out"),
+        "system": {"n_particles": 512},
+        "grid": {"phi": [0.86], "seeds": [1]},
+        "relax": {"max_time": 60.0, "ke_threshold": 1e-30},
+    }
+    path = tmp_path / "kill.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def _start(cfg: Path) -> subprocess.Popen:
+    cmd = [
+        sys.executable,
+        "-m",
+        "jamsweep.cli",
+        "run",
+        str(cfg),
+        "-j",
+        "1",
+        "--checkpoint-every",
+        "0.5s",
+    ]
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    return subprocess.Popen(
+        cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+
+
+def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 120) -> None:
+    t0 = time.monotonic()
+    while not path.exists():
+        assert proc.poll() is None, proc.stdout.read()
+        assert time.monotonic() - t0 < timeout, "no checkpoint appeared"
+        time.sleep(0.05)
+    time.sleep(0.6)  # let it get further than the first checkpoint
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM"])
+def test_killed_run_resumes_bitwise(tmp_path, how):
+    """A real `jamsweep run` subprocess is killed mid-run (SIGKILL: no chance to save; SIGTERM:
+    what SLURM sends, it checkpoints and exits 0); re-running finishes the same final state."""
+    cfg = _campaign(tmp_path)
+    spec = expand_grid(load_config(cfg))[0]
+    out = tmp_path / "out"
+    cp = checkpoint_path(out, spec.run_id)
+    proc = _start(cfg)
+    _wait_for(cp, proc)
+    proc.send_signal(getattr(signal, how))
+    text = proc.communicate(timeout=120)[0]
+    if how == "SIGTERM":
+        assert proc.returncode == 0 and "checkpointed" in text, text
+    assert not run_path(out, spec.run_id).exists() and cp.exists()
+    proc = _start(cfg)
+    text = proc.communicate(timeout=300)[0]
+    assert proc.returncode == 0 and "1 complete" in text, text
+    assert not cp.exists()
+    ref = run_scene(spec)
+    data = read_run(run_path(out, spec.run_id))
+    assert np.array_equal(data["final/positions"], ref.final_positions)
+    assert np.array_equal(data["final/velocities"], ref.final_velocities)
+    assert data["attrs"]["steps"] == ref.steps_growth + ref.steps_relax + ref.steps_fire
+
+
+def test_max_wall_checkpoints_and_exits_zero(tmp_path):
+    cfg = _campaign(tmp_path)
+    cmd = [sys.executable, "-m", "jamsweep.cli", "run", str(cfg), "-j", "1", "--max-wall", "2s"]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and "1 checkpointed" in res.stdout, res.stdout + res.stderr
+    spec = expand_grid(load_config(cfg))[0]
+    assert checkpoint_path(tmp_path / "out", spec.run_id).exists()
