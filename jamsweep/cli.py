@@ -3,6 +3,7 @@ library function, prints. Nothing imports this module."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -90,6 +91,31 @@ def _warm_numba_cache() -> None:
     run_scene(expand_grid(tiny)[0])
 
 
+@contextlib.contextmanager
+def _backend(name: str, scheduler: str | None):
+    """joblib's own process pool, or its dask backend on an existing dask.distributed cluster
+    (pip install 'jamsweep[dask]'). Yields the n_jobs to use with dask (None for loky)."""
+    if name == "loky":
+        yield None
+        return
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        typer.echo(
+            "error: --backend dask needs dask.distributed: pip install 'jamsweep[dask]'", err=True
+        )
+        raise typer.Exit(2) from None
+    from joblib import parallel_config
+
+    try:
+        client = Client(scheduler, timeout=30)
+    except (OSError, TimeoutError) as err:
+        typer.echo(f"error: cannot reach dask scheduler {scheduler}: {err}", err=True)
+        raise typer.Exit(2) from None
+    with client, parallel_config(backend="dask"):
+        yield -1
+
+
 def _echo_runs(rows: list[dict]) -> None:
     typer.echo(
         f"{'rho':>5} {'phi':>7} {'seed':>4}  {'stop':<15} {'p':>10} {'z(all)':>7} "
@@ -120,6 +146,18 @@ def run(
             "checkpoint the rest, exit 0"
         ),
     ] = None,
+    shard_arg: Annotated[
+        str | None, typer.Option("--shard", help="run only shard I/N of the grid (job arrays)")
+    ] = None,
+    slurm_array: Annotated[
+        bool, typer.Option(help="take the shard from SLURM_ARRAY_TASK_ID / _COUNT")
+    ] = False,
+    backend: Annotated[
+        str, typer.Option(help="loky (local processes) or dask (an existing cluster)")
+    ] = "loky",
+    scheduler: Annotated[
+        str | None, typer.Option(help="dask scheduler address, e.g. tcp://host:8786")
+    ] = None,
 ) -> None:
     """Run every pending point of the grid into OUTPUT/runs/<run_id>.h5.
 
@@ -128,18 +166,27 @@ def run(
     from joblib import Parallel, delayed
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
+    from jamsweep import runner
     from jamsweep.runner import CAMPAIGN_FILE, execute, parse_duration, plan_runs
     from jamsweep.store import StoreError
 
     t_begin = time.monotonic()
+    if backend not in ("loky", "dask") or (backend == "dask") != (scheduler is not None):
+        typer.echo("error: --backend is loky, or dask with --scheduler ADDRESS", err=True)
+        raise typer.Exit(2)
     try:
         every = parse_duration(checkpoint_every)
         budget = parse_duration(max_wall) if max_wall else None
+        which = runner.slurm_shard() if slurm_array else None
+        which = runner.parse_shard(shard_arg) if shard_arg else which
     except ValueError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
     cfg = _load(config)
     specs = expand_grid(cfg)
+    if which is not None:
+        specs = runner.shard(specs, *which)
+        typer.echo(f"shard {which[0]}/{which[1]}: {len(specs)} runs")
     out = Path(cfg.output)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -151,7 +198,7 @@ def run(
         typer.echo(f"error: output directory {out}: {err}", err=True)
         raise typer.Exit(2) from None
     config_yaml = Path(config).read_text()
-    (out / CAMPAIGN_FILE).write_text(config_yaml)
+    runner.write_text_atomic(out / CAMPAIGN_FILE, config_yaml)  # array tasks write it at once
     typer.echo(
         f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
         f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "
@@ -171,9 +218,12 @@ def run(
         MofNCompleteColumn(),
         TimeRemainingColumn(),
     )
-    with Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar:
+    with (
+        _backend(backend, scheduler) as dask_jobs,
+        Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
+    ):
         task = bar.add_task(cfg.name, total=len(work.todo))
-        results = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
+        results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
             delayed(execute)(
                 s, out, config_yaml, every, None if budget is None else t_begin + budget
             )
@@ -200,6 +250,88 @@ def run(
         typer.echo("run the same command again to continue", err=True)
     for r in failed:
         typer.echo(f"  failed {r['run_id']}: {r['message'].splitlines()[0]}", err=True)
+
+
+@app.command()
+def submit(
+    config: ConfigArg,
+    tasks: Annotated[int, typer.Option(help="array tasks (0: one per run, at most 100)")] = 0,
+    concurrency: Annotated[int, typer.Option(help="tasks running at once (0: no cap)")] = 0,
+    time_limit: Annotated[
+        str | None, typer.Option("--time", help="per task, e.g. 4h (default: from plan's cost)")
+    ] = None,
+    mem_mb: Annotated[int, typer.Option("--mem", help="MB per task (0: from N)")] = 0,
+    cpus: Annotated[int, typer.Option(help="CPUs (joblib workers) per task")] = 1,
+    partition: Annotated[str | None, typer.Option(help="SLURM partition")] = None,
+    account: Annotated[str | None, typer.Option(help="SLURM account")] = None,
+    now: Annotated[bool, typer.Option(help="call sbatch on the script")] = False,
+) -> None:
+    """Write OUTPUT/submit.sbatch, a SLURM job array over the campaign; --now submits it."""
+    import shutil
+    import subprocess
+    from importlib.resources import files
+
+    from jamsweep import runner
+
+    cfg = _load(config)
+    specs = expand_grid(cfg)
+    out = Path(cfg.output).resolve()
+    n_tasks = min(tasks or min(len(specs), 100), len(specs))
+    worst = max(
+        sum(s.estimated_particle_steps() for s in runner.shard(specs, k, n_tasks))
+        for k in range(n_tasks)
+    )
+    try:  # default: twice the estimate at PLAN_RATE per core, plus 10 minutes
+        seconds = (
+            runner.parse_duration(time_limit) if time_limit else 2 * worst / PLAN_RATE / cpus + 600
+        )
+    except ValueError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    seconds = int(max(seconds, 120))
+    max_wall = max(60, seconds - min(600, seconds // 10))  # checkpoint before SLURM's kill
+    mem = mem_mb or int(cpus * (400 + 0.004 * cfg.system.n_particles))
+    extra = "\n".join(
+        f"#SBATCH --{k}={v}" for k, v in (("partition", partition), ("account", account)) if v
+    )
+    text = (
+        files("jamsweep")
+        .joinpath("templates/array.sbatch")
+        .read_text()
+        .format(
+            name=cfg.name,
+            n_runs=len(specs),
+            n_tasks=n_tasks,
+            job_name=f"jamsweep-{cfg.name}",
+            last_task=n_tasks - 1,
+            throttle=f"%{concurrency}" if concurrency else "",
+            time=f"{seconds // 3600:d}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}",
+            mem_mb=mem,
+            cpus=cpus,
+            log_dir=out / "logs",
+            extra=extra,
+            python=sys.executable,
+            config=Path(config).resolve(),
+            max_wall=max_wall,
+        )
+    )
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    script = out / "submit.sbatch"
+    runner.write_text_atomic(script, text)
+    typer.echo(
+        f"wrote {script}: {n_tasks} tasks for {len(specs)} runs, --time {seconds} s, --mem {mem} MB"
+    )
+    if now:
+        if shutil.which("sbatch") is None:
+            typer.echo("error: sbatch not found (is SLURM installed here?)", err=True)
+            raise typer.Exit(2)
+        res = subprocess.run(
+            ["sbatch", "--parsable", str(script)], capture_output=True, text=True, cwd=out
+        )
+        if res.returncode != 0:
+            typer.echo(f"error: sbatch failed: {res.stderr.strip()}", err=True)
+            raise typer.Exit(res.returncode or 1)
+        typer.echo(f"submitted job {res.stdout.strip()}")
 
 
 @app.command()

@@ -133,6 +133,47 @@ def execute(
     return _row(spec, res.status, res.stop_reason, res)
 
 
+def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
+    """Shard `index` of `count` of a campaign: deterministic, covering every run exactly once.
+
+    Specs are ordered by estimated cost (then run id) and dealt round-robin, so shards get
+    similar work whatever the grid order. Pending runs are filtered afterwards, per task."""
+    if not 0 <= index < count:
+        raise ValueError(f"shard {index}/{count}: need 0 <= I < N")
+    ordered = sorted(specs, key=lambda s: (-s.estimated_particle_steps(), s.run_id))
+    return ordered[index::count]
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """'I/N' -> (I, N)."""
+    try:
+        i, n = (int(v) for v in text.split("/"))
+    except ValueError:
+        raise ValueError(f"--shard takes I/N, e.g. 0/4, got {text!r}") from None
+    if not 0 <= i < n:
+        raise ValueError(f"--shard {text}: need 0 <= I < N")
+    return i, n
+
+
+def slurm_shard() -> tuple[int, int]:
+    """(SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) of this array task."""
+    try:
+        return int(os.environ["SLURM_ARRAY_TASK_ID"]), int(os.environ["SLURM_ARRAY_TASK_COUNT"])
+    except (KeyError, ValueError):
+        raise ValueError(
+            "--slurm-array outside a SLURM job array (no SLURM_ARRAY_TASK_ID / "
+            "SLURM_ARRAY_TASK_COUNT)"
+        ) from None
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write a small text file under a temporary name and rename it into place."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def parse_duration(text: str) -> float:
     """'90s', '45m', '3h', '1d' or plain seconds -> seconds."""
     units = {"s": 1, "m": 60, "h": 3600, "d": 86400}

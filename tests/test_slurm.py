@@ -1,0 +1,81 @@
+"""Job arrays: shards cover a campaign exactly once; a real SLURM array runs a tiny campaign."""
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from jamsweep.config import parse_config
+from jamsweep.grid import expand_grid
+from jamsweep.runner import parse_shard, shard
+
+HERE = Path(__file__).parent / "slurm"
+
+
+def test_shards_cover_every_run_exactly_once():
+    specs = expand_grid(
+        parse_config({"grid": {"rho": [1.2, 2.4], "phi": [0.8, 0.84, 0.86], "seeds": [1, 2, 3]}})
+    )
+    for count in (1, 2, 5, 18, 40):
+        parts = [shard(specs, k, count) for k in range(count)]
+        ids = [s.run_id for p in parts for s in p]
+        assert sorted(ids) == sorted(s.run_id for s in specs)
+        assert max(map(len, parts)) - min(map(len, parts)) <= 1
+    # deterministic whatever the grid order
+    assert [s.run_id for s in shard(specs[::-1], 1, 4)] == [s.run_id for s in shard(specs, 1, 4)]
+    with pytest.raises(ValueError):
+        parse_shard("4/4")
+
+
+@pytest.fixture(scope="module")
+def slurm():
+    if os.geteuid() != 0 or shutil.which("slurmctld") is None:
+        pytest.skip(
+            "no SLURM here: needs root and Debian's slurm-wlm + munge "
+            "(.ci/run installs them: apt-get install slurm-wlm munge)"
+        )
+    up = subprocess.run(
+        ["bash", str(HERE / "slurm_up.sh")], capture_output=True, text=True, timeout=180
+    )
+    if up.returncode != 0:
+        pytest.skip(f"SLURM did not start: {up.stdout[-500:]} {up.stderr[-500:]}")
+    yield
+    subprocess.run(["bash", str(HERE / "slurm_down.sh")], timeout=60)
+
+
+def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
+    out = tmp_path / "out"
+    cfg = {
+        "name": "array",
+        "output": str(out),
+        "system": {"n_particles": 32},
+        "grid": {"phi": [0.6, 0.86, 0.9], "seeds": [1, 2]},
+        "relax": {"method": "hybrid", "damped_time": 1.0},
+    }
+    path = tmp_path / "array.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    jam = [sys.executable, "-m", "jamsweep.cli"]
+    res = subprocess.run(
+        [*jam, "submit", str(path), "--tasks", "3", "--now"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    job = res.stdout.strip().split()[-1]
+    t0 = time.monotonic()
+    while subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout:
+        assert time.monotonic() - t0 < 300, "array not done after 5 min"
+        time.sleep(1)
+    logs = sorted((out / "logs").glob("*.out"))
+    assert len(logs) == 3, logs
+    res = subprocess.run([*jam, "status", str(out)], capture_output=True, text=True, timeout=60)
+    assert "6 complete, 0 failed, 0 pending" in res.stdout, res.stdout + "\n".join(
+        p.read_text() for p in logs
+    )
+    assert all("shard" in p.read_text() for p in logs)
