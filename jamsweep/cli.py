@@ -243,11 +243,16 @@ def run(
     _echo_runs(rows)
     counts = Counter(r["status"] for r in rows)
     failed = [r for r in rows if r["status"] == "failed"]
-    shown = ("complete", "failed", "checkpointed", "not started", "locked")
+    shown = ("complete", "failed", "checkpointed", "not started", "locked", "write error")
     summary = ", ".join(f"{counts[k]} {k}" for k in shown if counts[k] or k in shown[:2])
     typer.echo(f"{summary} -> {out / 'runs'}")
     if counts["checkpointed"] or counts["not started"]:
         typer.echo("run the same command again to continue", err=True)
+    for r in rows:
+        if r["status"] == "write error":
+            typer.echo(f"  error: {r['message']}", err=True)
+    if counts["write error"]:
+        raise typer.Exit(1)
     for r in failed:
         typer.echo(f"  failed {r['run_id']}: {r['message'].splitlines()[0]}", err=True)
 
@@ -336,8 +341,12 @@ def submit(
 
 @app.command()
 def status(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
-    """Count the runs of a campaign directory by state (reads file attributes only)."""
+    """Count the runs of a campaign directory by state, by rho; list failures; remaining cost.
+
+    Reads only file attributes (and which checkpoints exist)."""
+    from jamsweep.checkpoint import checkpoint_path
     from jamsweep.runner import CAMPAIGN_FILE, plan_runs
+    from jamsweep.store import StoreError, read_info, run_path
 
     campaign = directory / CAMPAIGN_FILE
     if not campaign.exists():
@@ -347,23 +356,33 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
         raise typer.Exit(2)
     cfg = _load(campaign)
     specs = expand_grid(cfg)
-    work = plan_runs(specs, directory)
-    by_rho: Counter = Counter()
-    for group, specs_in in (
-        ("complete", work.complete),
-        ("failed", work.failed),
-        ("pending", work.todo),
-    ):
-        for s in specs_in:
-            by_rho[(s.rho, group)] += 1
-    typer.echo(
-        f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
-        f"{len(work.failed)} failed, {len(work.todo)} pending"
-    )
+    try:
+        work = plan_runs(specs, directory)
+    except StoreError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    state = {s.run_id: "complete" for s in work.complete}
+    state |= {s.run_id: "failed" for s in work.failed}
+    for s in work.todo:
+        resumable = checkpoint_path(directory, s.run_id).exists()
+        state[s.run_id] = "checkpointed" if resumable else "pending"
+    groups = ("complete", "failed", "checkpointed", "pending")
+    counts = Counter(state.values())
+    remaining = sum(s.estimated_particle_steps() for s in work.todo)
+    typer.echo(f"{cfg.name}: {len(specs)} runs: " + ", ".join(f"{counts[g]} {g}" for g in groups))
     for rho in sorted({s.rho for s in specs}):
+        c = Counter(state[s.run_id] for s in specs if s.rho == rho)
+        typer.echo(f"  rho = {rho:g}: " + ", ".join(f"{c[g]} {g}" for g in groups))
+    typer.echo(
+        f"remaining: {remaining:.3e} particle-steps ~ {remaining / PLAN_RATE / 3600:.2f} "
+        f"core-hours at {PLAN_RATE:.0e} particle-steps/s (an estimate, see plan)"
+    )
+    for s in work.failed:
+        info = read_info(run_path(directory, s.run_id))
+        why = info.message.splitlines()[0] if info.message else ""
         typer.echo(
-            f"  rho = {rho:g}: "
-            + ", ".join(f"{by_rho[(rho, g)]} {g}" for g in ("complete", "failed", "pending"))
+            f"  failed {s.run_id} rho={s.rho:g} phi={s.phi:g} seed={s.seed}: "
+            f"{info.stop_reason} {why}"
         )
     for spec, why in work.unreadable:
         typer.echo(f"  unreadable {spec.run_id}: {why}")

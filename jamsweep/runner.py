@@ -51,6 +51,11 @@ def plan_runs(
             continue
         if info.run_id != spec.run_id:
             raise StoreError(f"{path}: holds run {info.run_id}, not {spec.run_id} (renamed file?)")
+        if info.identity is not None and info.identity != spec.identity():
+            raise StoreError(
+                f"{path}: run id {spec.run_id} collides: the file's parameters "
+                "differ from this campaign's; move the file away to redo the run"
+            )
         if info.status == "complete":
             p.complete.append(spec)
         elif rerun_failed:
@@ -128,7 +133,12 @@ def execute(
         finally:
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
-        write_run(directory, res, config_yaml)
+        try:
+            write_run(directory, res, config_yaml)
+        except OSError as err:  # e.g. a full disk: nothing half-written, the checkpoint stays
+            row = _row(spec, "write error", f"could not write the run file: {err}", res)
+            row["message"] = f"{run_path(directory, spec.run_id)}: {err}"
+            return row
         cp.remove()
     return _row(spec, res.status, res.stop_reason, res)
 

@@ -93,6 +93,7 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     a["rebuilds"] = result.rebuilds
     a["config_yaml"] = config_yaml
     a["spec_json"] = json.dumps(spec.model_dump(mode="json"), sort_keys=True)
+    a["identity_json"] = json.dumps(spec.identity(), sort_keys=True)  # what run_id hashes
     a["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
     a["host"] = socket.gethostname()
     a["python_version"] = platform.python_version()
@@ -138,6 +139,8 @@ class RunInfo:
     rho: float
     phi: float
     seed: int
+    message: str
+    identity: dict | None  # the spec's identity (grid.RunSpec.identity); None in early files
 
 
 def read_info(path: Path) -> RunInfo:
@@ -161,8 +164,10 @@ def read_info(path: Path) -> RunInfo:
                 rho=float(a["rho"]),
                 phi=float(a["phi"]),
                 seed=int(a["seed"]),
+                message=str(a.get("message", "")),
+                identity=json.loads(str(a["identity_json"])) if "identity_json" in a else None,
             )
-    except (OSError, KeyError) as err:
+    except (OSError, KeyError, ValueError) as err:
         raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
 
 

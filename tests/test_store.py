@@ -158,7 +158,8 @@ def test_cli_run_twice_skips_complete_runs(tmp_path):
     assert res.exit_code == 0 and "2 complete" in res.output and "0 to run" in res.output
     assert [f.stat().st_mtime_ns for f in files] == stamps
     res = CliRunner().invoke(app, ["status", str(out)])
-    assert res.exit_code == 0 and "2 complete, 0 failed, 0 pending" in res.output
+    assert res.exit_code == 0, res.output
+    assert "2 complete, 0 failed, 0 checkpointed, 0 pending" in res.output
 
 
 def test_cli_unusable_output_directory(tmp_path):
@@ -169,3 +170,63 @@ def test_cli_unusable_output_directory(tmp_path):
     cfg.write_text(yaml.safe_dump({"output": str(blocker / "out")}))
     res = CliRunner().invoke(app, ["run", str(cfg)])
     assert res.exit_code == 2 and "output directory" in res.output
+
+
+def test_run_id_collision_is_an_error(tmp_path, result):
+    """A file whose stored parameters differ from the spec with the same id: stop, say so."""
+    import h5py
+
+    path = write_run(tmp_path, result)
+    with h5py.File(path, "a") as f:
+        f.attrs["identity_json"] = '{"rho": 9.9}'
+    with pytest.raises(StoreError, match="collides"):
+        plan_runs([result.spec], tmp_path)
+
+
+def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
+    """A write that fails midway (ENOSPC) removes its temporary; the run is reported, not
+    lost: its checkpoint (if any) stays and the next invocation redoes it."""
+    import errno
+
+    import jamsweep.store as store
+
+    def no_space(f, res, cfg):
+        f.attrs["partial"] = 1
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(store, "_write_contents", no_space)
+    with pytest.raises(OSError):
+        write_run(tmp_path, result)
+    assert not list((tmp_path / "runs").iterdir())
+    row = execute(make_spec(system={"n_particles": 16}, relax={"max_time": 0.5}), tmp_path)
+    assert row["status"] == "write error" and "No space" in row["message"]
+    assert not list((tmp_path / "runs").glob("*.h5*"))
+
+
+def test_docs_schema_matches_the_files(tmp_path, result):
+    """Every name in docs/hdf5.md's tables exists in a written file, and vice versa."""
+    import re
+
+    import h5py
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "hdf5.md").read_text()
+    names = set()
+    for cell in re.findall(r"^\| ([^|]+) \|", doc, flags=re.M):
+        names |= set(re.findall(r"`([^`]+)`", cell))
+    path = write_run(tmp_path, result)
+    with h5py.File(path) as f:
+        in_file = set(f.attrs)
+        f.visititems(lambda name, obj: in_file.add("/" + name))
+    documented = {n.split(" ")[0] for n in names}
+    missing_in_file = {
+        n for n in documented if n.startswith("/") and n not in in_file and n != "/final"
+    }
+    assert not missing_in_file, missing_in_file
+    assert not {n for n in in_file if not n.startswith("/") and n not in documented}
+    assert not {
+        n
+        for n in in_file
+        if n.startswith("/")
+        and n not in documented
+        and not any(d.startswith(n + "/") for d in documented)
+    }
