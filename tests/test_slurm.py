@@ -75,7 +75,7 @@ def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
     logs = sorted((out / "logs").glob("*.out"))
     assert len(logs) == 3, logs
     res = subprocess.run([*jam, "status", str(out)], capture_output=True, text=True, timeout=60)
-    assert "6 complete, 0 failed, 0 pending" in res.stdout, res.stdout + "\n".join(
+    assert "6 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, res.stdout + "\n".join(
         p.read_text() for p in logs
     )
     assert all("shard" in p.read_text() for p in logs)
