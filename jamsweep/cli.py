@@ -164,7 +164,13 @@ def run(
     Complete runs (read from their files) are skipped unless --force; failed ones unless
     --rerun-failed."""
     from joblib import Parallel, delayed
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     from jamsweep import runner
     from jamsweep.runner import CAMPAIGN_FILE, execute, parse_duration, plan_runs
@@ -216,13 +222,14 @@ def run(
         "[progress.description]{task.description}",
         BarColumn(),
         MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
         TimeRemainingColumn(),
     )
     with (
         _backend(backend, scheduler) as dask_jobs,
         Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
     ):
-        task = bar.add_task(cfg.name, total=len(work.todo))
+        task = bar.add_task(cfg.name, total=len(work.todo), failed=0)
         results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
             delayed(execute)(
                 s, out, config_yaml, every, None if budget is None else t_begin + budget
@@ -231,7 +238,8 @@ def run(
         )
         for row in results:
             rows.append(row)
-            bar.advance(task)
+            n_failed = sum(r["status"] == "failed" for r in rows)
+            bar.update(task, advance=1, failed=n_failed)
             if not sys.stderr.isatty():
                 typer.echo(
                     f"[{len(rows)}/{len(work.todo)}] {row['run_id']} rho={row['rho']} "
