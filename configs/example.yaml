@@ -37,3 +37,9 @@ relax:
   unjammed_energy: 1.0e-16      # unjammed if U_p / k_n is below this (RMS overlap ~ 1e-8)
 record:
   series_interval: 0.5          # time-series sampling interval, t_u (not part of the run id)
+observables:                    # computed into /observables of every complete run (not in the run id)
+  enabled: true
+  gxi_xi_max: 2.5               # g(xi) up to this xi = r_ij / (r_i + r_j)
+  gxi_fine_range: 0.05          # fine bins in [1 - this, 1] to resolve the peak just below contact
+  gxi_fine_width: 2.0e-4        # their width (recorded with the result: /observables/gxi/edges)
+  gxi_coarse_width: 0.01        # the other bins' width

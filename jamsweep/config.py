@@ -167,6 +167,16 @@ class Record(_Model):
     series_interval: float = Field(default=0.5, gt=0, description="time-series sampling, t_u")
 
 
+class Observables(_Model):
+    """What each complete run computes into /observables (docs/hdf5.md); not part of the run id."""
+
+    enabled: bool = True
+    gxi_xi_max: float = Field(default=2.5, gt=1.0, le=5.0, description="g(xi) range")
+    gxi_fine_range: float = Field(default=0.05, gt=0, lt=0.5, description="fine bins below 1")
+    gxi_fine_width: float = Field(default=2.0e-4, gt=0, description="fine bin width")
+    gxi_coarse_width: float = Field(default=0.01, gt=0, description="other bins' width")
+
+
 class Config(_Model):
     name: str = "campaign"
     output: Path = Path("results/campaign")
@@ -177,6 +187,7 @@ class Config(_Model):
     integration: Integration = Integration()
     relax: Relax = Relax()
     record: Record = Record()
+    observables: Observables = Observables()
 
     @model_validator(mode="after")
     def _contact_resolved(self) -> Config:

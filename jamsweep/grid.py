@@ -16,7 +16,7 @@ import json
 from pydantic import BaseModel, ConfigDict
 
 from jamsweep import units
-from jamsweep.config import Config, Integration, Relax
+from jamsweep.config import Config, Integration, Observables, Relax
 
 _DAMPED_UNJAMMED = {"unjammed_min_time", "unjammed_ratio", "unjammed_ke", "unjammed_window"}
 _FIRE = ("force_tolerance", "fire_dt_max", "fire_max_steps")
@@ -44,11 +44,12 @@ class RunSpec(BaseModel):
     integration: Integration
     relax: Relax
     series_interval: float = 0.5
+    observables: Observables = Observables()
 
     def identity(self) -> dict:
         """The parameters that define the result: everything except recording options and the
         relax settings that the chosen method never reads (so they cannot force reruns)."""
-        ident = self.model_dump(mode="json", exclude={"series_interval"})
+        ident = self.model_dump(mode="json", exclude={"series_interval", "observables"})
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
         if r.early_stop_unjammed:
@@ -122,6 +123,7 @@ def expand_grid(config: Config) -> list[RunSpec]:
         integration=config.integration,
         relax=config.relax,
         series_interval=config.record.series_interval,
+        observables=config.observables,
     )
     return [
         RunSpec(rho=rho, phi=phi, seed=seed, **common)

@@ -133,8 +133,9 @@ def execute(
         finally:
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
+        measured = measure(res) if res.status == "complete" else None
         try:
-            write_run(directory, res, config_yaml)
+            write_run(directory, res, config_yaml, measured)
         except OSError as err:  # e.g. a full disk: nothing half-written, the checkpoint stays
             row = _row(spec, "write error", f"could not write the run file: {err}", res)
             row["message"] = f"{run_path(directory, spec.run_id)}: {err}"
@@ -182,6 +183,24 @@ def write_text_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def measure(res) -> tuple[dict, dict] | None:
+    """The observables a complete run's config asks for (observables.compute)."""
+    o = res.spec.observables
+    if not o.enabled:
+        return None
+    from jamsweep import observables
+
+    binning = observables.GxiBinning(
+        xi_max=o.gxi_xi_max,
+        fine_range=o.gxi_fine_range,
+        fine_width=o.gxi_fine_width,
+        coarse_width=o.gxi_coarse_width,
+    )
+    return observables.compute(
+        res.final_positions, res.diameters, res.box_length, res.spec.k_n, binning
+    )
 
 
 def parse_duration(text: str) -> float:

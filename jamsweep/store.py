@@ -42,8 +42,11 @@ def _dataset(group: h5py.Group, name: str, data, units: str, meaning: str) -> No
     ds.attrs["meaning"] = meaning
 
 
-def write_run(directory: Path, result, config_yaml: str = "") -> Path:
-    """Write a SceneResult atomically to DIR/runs/<run_id>.h5 and return the path."""
+def write_run(
+    directory: Path, result, config_yaml: str = "", observables: tuple[dict, dict] | None = None
+) -> Path:
+    """Write a SceneResult (and its observables: scalars, arrays) atomically to
+    DIR/runs/<run_id>.h5 and return the path."""
     spec: RunSpec = result.spec
     final = run_path(directory, spec.run_id)
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -52,6 +55,8 @@ def write_run(directory: Path, result, config_yaml: str = "") -> Path:
     try:
         with h5py.File(tmp, "w") as f:
             _write_contents(f, result, config_yaml)
+            if observables is not None:
+                _write_observables(f["observables"], *observables)
         os.replace(tmp, final)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -126,6 +131,22 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
     _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
     f.create_group("observables")  # filled by the analysis step
+
+
+def _write_observables(g: h5py.Group, scalars: dict, arrays: dict) -> None:
+    from jamsweep.observables import SCALARS
+
+    for key, val in scalars.items():
+        g.attrs[key] = val
+        if key in SCALARS:
+            g.attrs[f"{key}.units"] = SCALARS[key][0]
+    meaning = {
+        "forces": ("m_u l_u/t_u^2", "contact forces k_n delta of the non-rattler network"),
+        "gxi/edges": ("1", "bin edges in xi = |x_ij| / (r_i + r_j)"),
+        "gxi/values": ("1", "g(xi), per-pair-type ideal-gas normalised"),
+    }
+    for key, val in arrays.items():
+        _dataset(g, key, val, *meaning[key])
 
 
 @dataclass(frozen=True)

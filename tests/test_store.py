@@ -213,9 +213,22 @@ def test_docs_schema_matches_the_files(tmp_path, result):
     names = set()
     for cell in re.findall(r"^\| ([^|]+) \|", doc, flags=re.M):
         names |= set(re.findall(r"`([^`]+)`", cell))
-    path = write_run(tmp_path, result)
+    from jamsweep.runner import measure
+
+    result = run_scene(
+        make_spec(
+            system={"n_particles": 128},
+            grid={"phi": [0.88]},
+            relax={"method": "hybrid", "damped_time": 1.0},
+        )
+    )
+    path = write_run(tmp_path, result, "", measure(result))
     with h5py.File(path) as f:
         in_file = set(f.attrs)
+        documented_obs = set(
+            re.findall(r"`(\w+)`", doc.split("/observables` attributes")[1].split("\n")[0])
+        )
+        assert {k for k in f["observables"].attrs if not k.endswith(".units")} == documented_obs
         f.visititems(lambda name, obj: in_file.add("/" + name))
     documented = {n.split(" ")[0] for n in names}
     missing_in_file = {
