@@ -143,14 +143,19 @@ def periodic_delaunay_edges(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Edges of the Delaunay triangulation of the periodic point set: (i, j, |x_ij|).
 
-    The points are triangulated with their 8 periodic images; an edge is kept once per periodic
-    class (i < j, or i == j for an edge to a particle's own image, and a canonical shift)."""
+    The points are triangulated with their periodic images near the box; an edge is kept once
+    per periodic class (i < j, or i == j for an edge to a particle's own image, and a canonical shift)."""
     pos = np.mod(np.asarray(positions, float), L)
     n = len(pos)
     shifts = np.array([(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)], float)
-    pts = (pos[None, :, :] + L * shifts[:, None, :]).reshape(-1, 2)
-    tri = Delaunay(pts)
-    simplices = tri.simplices
+    # image points only within a margin of the box (all of them in small boxes): the central
+    # triangles' circumcircles are a few spacings wide, far less than the margin
+    margin = min(L, max(6.0 * L / np.sqrt(n), 4.0))
+    img = (pos[None, :, :] + L * shifts[:, None, :]).reshape(-1, 2)
+    inside = np.all((img > -margin) & (img < L + margin), axis=1)
+    index = np.flatnonzero(inside)  # index into img: copy k = index // n, particle index % n
+    tri = Delaunay(img[inside])
+    simplices = index[tri.simplices]
     e = np.concatenate([simplices[:, [0, 1]], simplices[:, [1, 2]], simplices[:, [2, 0]]])
     e = np.sort(e, axis=1)
     e = np.unique(e, axis=0)

@@ -104,10 +104,10 @@ def _brute_periodic_delaunay(pos, L, tiles=2):
     return out
 
 
-def test_periodic_delaunay_matches_brute_force():
+@pytest.mark.parametrize("n,L", [(30, 7.0), (400, 20.0)])  # all images; a margin only
+def test_periodic_delaunay_matches_brute_force(n, L):
     rng = np.random.default_rng(11)
-    L = 7.0
-    pos = rng.random((30, 2)) * L
+    pos = rng.random((n, 2)) * L
     i, j, d = obs.periodic_delaunay_edges(pos, L)
     brute = _brute_periodic_delaunay(pos, L)
     assert len(i) == len(brute)
