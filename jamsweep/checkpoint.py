@@ -14,14 +14,15 @@ run's result file is written.
 from __future__ import annotations
 
 import json
-import os
 import signal
-import tempfile
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from jamsweep import __version__
+from jamsweep.files import atomic_path
 from jamsweep.protocol import Interrupted, Scene, State
 
 CHECKPOINTS = "checkpoints"
@@ -29,6 +30,14 @@ FORMAT = 1
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
 
 _STATE_ARRAYS = ("x", "y", "R", "P", "ids", "xb", "yb", "s_build", "rebuilds")
+
+# Set by a stop signal for the whole process: the running scene checkpoints at its next chunk
+# end, and runs that have not started yet do not start (runner.execute).
+STOP = {"requested": False}
+
+
+def stop_requested() -> bool:
+    return STOP["requested"]
 
 
 def checkpoint_path(directory: Path, run_id: str) -> Path:
@@ -52,6 +61,7 @@ class Checkpointer:
 
         def handler(signum, frame):
             self.stop_requested = True
+            STOP["requested"] = True
 
         try:
             return {s: signal.signal(s, handler) for s in STOP_SIGNALS}
@@ -61,16 +71,24 @@ class Checkpointer:
     # -- writing ----------------------------------------------------------------------------
     def at_chunk_end(self, scene: Scene, st: State) -> None:
         now = time.monotonic()
-        stop = self.stop_requested or (self.deadline is not None and now >= self.deadline)
+        stop = self.stop_requested or (self.deadline is not None and time.time() >= self.deadline)
+        saved = False
         if stop or now - self.last >= self.every:
-            self.save(scene, st)
+            try:
+                self.save(scene, st)
+                saved = True
+            except OSError as err:  # a full disk must not fail the run: keep going, say so
+                print(f"jamsweep: could not write checkpoint {self.path}: {err}", file=sys.stderr)
             self.last = now
         if stop:
-            raise Interrupted(f"checkpointed at step {scene.step} ({self.path})")
+            where = f"checkpointed at step {scene.step}" if saved else "stopped, checkpoint failed"
+            raise Interrupted(f"{where} ({self.path})")
 
     def save(self, scene: Scene, st: State) -> None:
         meta = dict(
             format=FORMAT,
+            jamsweep_version=__version__,
+            spec_json=scene.spec.model_dump_json(),
             run_id=scene.spec.run_id,
             phase=scene.phase,
             step=scene.step,
@@ -89,34 +107,32 @@ class Checkpointer:
             value = getattr(scene, key)
             if value is not None:
                 arrays[key] = value
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.stem}.", suffix=".npz.tmp", dir=self.path.parent
-        )
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_path(self.path) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
         self.written += 1
 
     # -- resuming ---------------------------------------------------------------------------
     def resume(self, scene: Scene) -> State | None:
         """Load the checkpoint into scene and return its State, or None when there is none.
 
-        A checkpoint of another run id or format, or an unreadable one, is ignored (and the run
-        starts from scratch): it can only cost time, never a wrong result."""
+        A checkpoint of another spec (including recording options), format or jamsweep version,
+        or an unreadable one, is ignored and the run starts from scratch: it can only cost time,
+        never a wrong result."""
         if not self.path.exists():
             return None
         try:
             with np.load(self.path) as z:
                 meta = json.loads(str(z["meta"]))
                 data = {k: z[k] for k in z.files if k != "meta"}
-        except (OSError, ValueError, KeyError):
+        except Exception:  # truncated (BadZipFile), corrupt, unreadable: start afresh
             return None
-        if meta.get("format") != FORMAT or meta.get("run_id") != scene.spec.run_id:
+        same = (
+            meta.get("format") == FORMAT
+            and meta.get("jamsweep_version") == __version__
+            and meta.get("spec_json") == scene.spec.model_dump_json()
+            and data.get("state_x", np.empty(0)).shape == (scene.spec.n_particles,)
+        )
+        if not same:
             return None
         st = State(
             x=data["state_x"],
@@ -142,6 +158,7 @@ class Checkpointer:
         scene.growth_positions = data.get("growth_positions")
         scene.growth_velocities = data.get("growth_velocities")
         scene.fire_state = data.get("fire_state")
+        scene.resumed_at = scene.step
         return st
 
     def remove(self) -> None:

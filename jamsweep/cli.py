@@ -15,6 +15,7 @@ import typer
 
 from jamsweep import __version__
 from jamsweep.config import Config, ConfigError, load_config
+from jamsweep.files import write_text_atomic
 from jamsweep.grid import expand_grid
 
 app = typer.Typer(
@@ -89,6 +90,33 @@ def _warm_numba_cache() -> None:
         }
     )
     run_scene(expand_grid(tiny)[0])
+
+
+@contextlib.contextmanager
+def _stop_on_signals():
+    """SIGTERM / SIGINT / SIGUSR1 to this process: let the runs checkpoint at their next chunk
+    end (the workers, in the same process group, get the signal too), start no new ones, and
+    print the summary. A second SIGINT aborts at once."""
+    import signal
+
+    from jamsweep.checkpoint import STOP, STOP_SIGNALS
+
+    def handler(signum, frame):
+        if STOP["requested"] and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        STOP["requested"] = True
+        typer.echo(
+            f"\n{signal.Signals(signum).name}: checkpointing the running runs, "
+            "starting no new ones (Ctrl-C again to abort)",
+            err=True,
+        )
+
+    old = {sig: signal.signal(sig, handler) for sig in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
 
 
 @contextlib.contextmanager
@@ -176,7 +204,6 @@ def run(
     from jamsweep.runner import CAMPAIGN_FILE, execute, parse_duration, plan_runs
     from jamsweep.store import StoreError
 
-    t_begin = time.monotonic()
     if backend not in ("loky", "dask") or (backend == "dask") != (scheduler is not None):
         typer.echo("error: --backend is loky, or dask with --scheduler ADDRESS", err=True)
         raise typer.Exit(2)
@@ -204,7 +231,7 @@ def run(
         typer.echo(f"error: output directory {out}: {err}", err=True)
         raise typer.Exit(2) from None
     config_yaml = Path(config).read_text()
-    runner.write_text_atomic(out / CAMPAIGN_FILE, config_yaml)  # array tasks write it at once
+    write_text_atomic(out / CAMPAIGN_FILE, config_yaml)  # array tasks may write it at once
     typer.echo(
         f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
         f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "
@@ -217,6 +244,7 @@ def run(
     n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work.todo))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
     _warm_numba_cache()
+    deadline = None if budget is None else time.time() + budget  # counted from here
     rows: list[dict] = []
     columns = (
         "[progress.description]{task.description}",
@@ -226,49 +254,60 @@ def run(
         TimeRemainingColumn(),
     )
     with (
+        _stop_on_signals(),
         _backend(backend, scheduler) as dask_jobs,
         Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
     ):
         task = bar.add_task(cfg.name, total=len(work.todo), failed=0)
         results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
-            delayed(execute)(
-                s, out, config_yaml, every, None if budget is None else t_begin + budget
-            )
-            for s in work.todo
+            delayed(execute)(s, out, config_yaml, every, deadline, force) for s in work.todo
         )
         for row in results:
             rows.append(row)
             n_failed = sum(r["status"] == "failed" for r in rows)
             bar.update(task, advance=1, failed=n_failed)
             if not sys.stderr.isatty():
+                resumed = (
+                    "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
+                )
                 typer.echo(
                     f"[{len(rows)}/{len(work.todo)}] {row['run_id']} rho={row['rho']} "
                     f"phi={row['phi']} seed={row['seed']}: {row['stop_reason']} "
-                    f"({row['wall_seconds']:.1f} s)",
+                    f"({row['wall_seconds']:.1f} s{resumed})",
                     err=True,
                 )
     rows.sort(key=lambda r: (r["rho"], r["seed"], r["phi"]))
     _echo_runs(rows)
     counts = Counter(r["status"] for r in rows)
     failed = [r for r in rows if r["status"] == "failed"]
-    shown = ("complete", "failed", "checkpointed", "not started", "locked", "write error")
+    shown = ("complete", "failed", "checkpointed", "not started", "locked", "write error", "error")
     summary = ", ".join(f"{counts[k]} {k}" for k in shown if counts[k] or k in shown[:2])
     typer.echo(f"{summary} -> {out / 'runs'}")
     if counts["checkpointed"] or counts["not started"]:
         typer.echo("run the same command again to continue", err=True)
-    for r in rows:
-        if r["status"] == "write error":
-            typer.echo(f"  error: {r['message']}", err=True)
-    if counts["write error"]:
-        raise typer.Exit(1)
     for r in failed:
         typer.echo(f"  failed {r['run_id']}: {r['message'].splitlines()[0]}", err=True)
+    for r in rows:
+        if r["status"] in ("write error", "error"):
+            typer.echo(
+                f"  {r['status']} {r['run_id']}: {r['stop_reason']} {r['message']}", err=True
+            )
+    if counts["write error"] or counts["error"]:
+        raise typer.Exit(1)
+
+
+def _makespan(costs: list[int], cpus: int) -> int:
+    """Longest-first onto the least-loaded CPU: the wall time of one array task, in cost units."""
+    loads = [0] * cpus
+    for c in sorted(costs, reverse=True):
+        loads[loads.index(min(loads))] += c
+    return max(loads)
 
 
 @app.command()
 def submit(
     config: ConfigArg,
-    tasks: Annotated[int, typer.Option(help="array tasks (0: one per run, at most 100)")] = 0,
+    tasks: Annotated[int, typer.Option(help="array tasks (0: runs / cpus, at most 100)")] = 0,
     concurrency: Annotated[int, typer.Option(help="tasks running at once (0: no cap)")] = 0,
     time_limit: Annotated[
         str | None, typer.Option("--time", help="per task, e.g. 4h (default: from plan's cost)")
@@ -280,6 +319,8 @@ def submit(
     now: Annotated[bool, typer.Option(help="call sbatch on the script")] = False,
 ) -> None:
     """Write OUTPUT/submit.sbatch, a SLURM job array over the campaign; --now submits it."""
+    import re
+    import shlex
     import shutil
     import subprocess
     from importlib.resources import files
@@ -287,17 +328,21 @@ def submit(
     from jamsweep import runner
 
     cfg = _load(config)
+    if not re.fullmatch(r"[A-Za-z0-9._-]+", cfg.name):
+        typer.echo(
+            f"error: {config}: name {cfg.name!r}: use letters, digits, . _ - for a job", err=True
+        )
+        raise typer.Exit(2)
     specs = expand_grid(cfg)
-    out = Path(cfg.output).resolve()
-    n_tasks = min(tasks or min(len(specs), 100), len(specs))
+    workdir = Path.cwd()
+    out = (workdir / cfg.output).resolve()
+    n_tasks = min(tasks or min(-(-len(specs) // cpus), 100), len(specs))
     worst = max(
-        sum(s.estimated_particle_steps() for s in runner.shard(specs, k, n_tasks))
+        _makespan([s.estimated_particle_steps() for s in runner.shard(specs, k, n_tasks)], cpus)
         for k in range(n_tasks)
     )
     try:  # default: twice the estimate at PLAN_RATE per core, plus 10 minutes
-        seconds = (
-            runner.parse_duration(time_limit) if time_limit else 2 * worst / PLAN_RATE / cpus + 600
-        )
+        seconds = runner.parse_duration(time_limit) if time_limit else 2 * worst / PLAN_RATE + 600
     except ValueError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
@@ -305,8 +350,13 @@ def submit(
     max_wall = max(60, seconds - min(600, seconds // 10))  # checkpoint before SLURM's kill
     mem = mem_mb or int(cpus * (400 + 0.004 * cfg.system.n_particles))
     extra = "\n".join(
-        f"#SBATCH --{k}={v}" for k, v in (("partition", partition), ("account", account)) if v
+        f"#SBATCH --{k}={shlex.quote(v)}"
+        for k, v in (("partition", partition), ("account", account))
+        if v
     )
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    snapshot = out / "submitted.yaml"
+    write_text_atomic(snapshot, Path(config).read_text())
     text = (
         files("jamsweep")
         .joinpath("templates/array.sbatch")
@@ -321,16 +371,16 @@ def submit(
             time=f"{seconds // 3600:d}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}",
             mem_mb=mem,
             cpus=cpus,
-            log_dir=out / "logs",
+            workdir=str(workdir),
+            log_dir=str(out / "logs").replace("%", "%%"),
             extra=extra,
-            python=sys.executable,
-            config=Path(config).resolve(),
+            python=shlex.quote(sys.executable),
+            config=shlex.quote(str(snapshot)),
             max_wall=max_wall,
         )
     )
-    (out / "logs").mkdir(parents=True, exist_ok=True)
     script = out / "submit.sbatch"
-    runner.write_text_atomic(script, text)
+    write_text_atomic(script, text)
     typer.echo(
         f"wrote {script}: {n_tasks} tasks for {len(specs)} runs, --time {seconds} s, --mem {mem} MB"
     )
@@ -339,7 +389,7 @@ def submit(
             typer.echo("error: sbatch not found (is SLURM installed here?)", err=True)
             raise typer.Exit(2)
         res = subprocess.run(
-            ["sbatch", "--parsable", str(script)], capture_output=True, text=True, cwd=out
+            ["sbatch", "--parsable", str(script)], capture_output=True, text=True, cwd=workdir
         )
         if res.returncode != 0:
             typer.echo(f"error: sbatch failed: {res.stderr.strip()}", err=True)

@@ -144,7 +144,8 @@ def periodic_delaunay_edges(
     """Edges of the Delaunay triangulation of the periodic point set: (i, j, |x_ij|).
 
     The points are triangulated with their periodic images near the box; an edge is kept once
-    per periodic class (i < j, or i == j for an edge to a particle's own image, and a canonical shift)."""
+    per periodic class (i < j, or i == j for an edge to a particle's own image, and a canonical
+    shift)."""
     pos = np.mod(np.asarray(positions, float), L)
     n = len(pos)
     shifts = np.array([(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)], float)

@@ -372,6 +372,7 @@ class Scene:
         self.checkpointer = None  # set by the runner: checkpoint.Checkpointer
         self.t_start = time.perf_counter()
         self.fire_chunk = 10_000  # FIRE iterations between checks for a checkpoint
+        self.resumed_at: int | None = None  # step of the checkpoint this run resumed from
 
     # -- set-up -----------------------------------------------------------------------------
     def _make_state(self) -> State:

@@ -10,12 +10,14 @@ from __future__ import annotations
 import fcntl
 import os
 import signal
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from jamsweep.files import remove_stale_temporaries
 from jamsweep.grid import RunSpec
 from jamsweep.store import StoreError, read_info, run_path, write_run
 
@@ -67,15 +69,25 @@ def plan_runs(
 
 @contextmanager
 def run_lock(directory: Path, run_id: str) -> Iterator[bool]:
-    """Yields True if this process holds the run's lock, False if another process does."""
+    """Yields True if this process holds the run's lock, False if another process does.
+
+    flock: released by the kernel when the holder dies. On file systems without it (some
+    Lustre/NFS mounts) it warns and proceeds: two processes may then compute the same run, which
+    costs time but, with deterministic runs and atomic renames, never a wrong file."""
     lock = Path(directory) / LOCKS / f"{run_id}.lock"
     lock.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o644)
+    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o666)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             yield False
+            return
+        except OSError as err:
+            print(
+                f"jamsweep: no file locking on {lock.parent} ({err}); proceeding", file=sys.stderr
+            )
+            yield True
             return
         try:
             yield True
@@ -99,6 +111,7 @@ def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
         wall_seconds=round(res.wall_seconds, 3) if res is not None else 0.0,
         pressure=f.get("pressure"),
         z_all=2 * f["contacts"] / spec.n_particles if "contacts" in f else None,
+        resumed_at=None,
     )
 
 
@@ -108,40 +121,74 @@ def execute(
     config_yaml: str = "",
     checkpoint_every: float = 600.0,
     deadline: float | None = None,
+    force: bool = False,
 ) -> dict:
     """Run one spec (resuming its checkpoint if there is one) and write its file; a summary row.
 
-    status 'locked': another process holds the run; 'checkpointed': it stopped on a signal or at
-    the wall-time `deadline` (a time.monotonic() value) and left a checkpoint; 'not started':
-    the deadline had passed before it began."""
-    from jamsweep.checkpoint import Checkpointer, checkpoint_path
+    status: 'complete' / 'failed' (the run's own outcome, in its file); 'checkpointed' (stopped
+    by a signal or at the wall-clock `deadline`, a time.time() value, leaving a checkpoint);
+    'not started' (a stop was requested or the deadline had passed); 'locked' (another process
+    holds it); 'write error' (a result could not be written); 'error' (anything else). It never
+    raises, so one bad run never stops the others."""
+    try:
+        return _execute(spec, Path(directory), config_yaml, checkpoint_every, deadline, force)
+    except Exception as err:
+        return _row(spec, "error", f"{type(err).__name__}: {err}")
+
+
+def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force) -> dict:
+    from jamsweep.checkpoint import Checkpointer, checkpoint_path, stop_requested
     from jamsweep.protocol import Interrupted, Scene
 
-    if deadline is not None and time.monotonic() >= deadline:
-        return _row(spec, "not started", "wall-time budget used up")
+    if stop_requested() or (deadline is not None and time.time() >= deadline):
+        return _row(spec, "not started", "stop requested or wall-time budget used up")
     with run_lock(directory, spec.run_id) as mine:
         if not mine:
             return _row(spec, "locked", "running elsewhere")
-        cp = Checkpointer(checkpoint_path(directory, spec.run_id), checkpoint_every, deadline)
+        path = run_path(directory, spec.run_id)
+        if not force and path.exists():  # finished by another invocation since we planned
+            try:
+                if read_info(path).status == "complete":
+                    return _row(spec, "complete", "done by another process")
+            except StoreError:
+                pass
+        cp_path = checkpoint_path(directory, spec.run_id)
+        remove_stale_temporaries(path.parent, path.name)  # left by a killed writer
+        remove_stale_temporaries(cp_path.parent, cp_path.name)
+        cp = Checkpointer(cp_path, checkpoint_every, deadline)
+        if force:
+            cp.remove()
         old_handlers = cp.install_signal_handlers()
         try:
             scene = Scene(spec)
             scene.checkpointer = cp
-            res = scene.run()
-        except Interrupted as why:
-            return _row(spec, "checkpointed", str(why))
+            try:
+                res = scene.run()
+            except Interrupted as why:
+                row = _row(spec, "checkpointed", "checkpointed")
+                row["message"] = str(why)
+                return row
+            measured, note = None, ""
+            if res.status == "complete":
+                try:
+                    measured = measure(res)
+                except Exception as err:  # keep the run; its observables can be recomputed
+                    note = f"observables failed: {type(err).__name__}: {err}"
+            try:
+                write_run(directory, res, config_yaml, measured)
+            except Exception as err:  # e.g. a full disk: nothing half-written, checkpoint kept
+                row = _row(spec, "write error", "result not written", res)
+                row["message"] = f"{path}: {type(err).__name__}: {err}"
+                return row
+            cp.remove()
         finally:
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
-        measured = measure(res) if res.status == "complete" else None
-        try:
-            write_run(directory, res, config_yaml, measured)
-        except OSError as err:  # e.g. a full disk: nothing half-written, the checkpoint stays
-            row = _row(spec, "write error", f"could not write the run file: {err}", res)
-            row["message"] = f"{run_path(directory, spec.run_id)}: {err}"
-            return row
-        cp.remove()
-    return _row(spec, res.status, res.stop_reason, res)
+    row = _row(spec, res.status, res.stop_reason, res)
+    row["resumed_at"] = scene.resumed_at
+    if note:
+        row["message"] = (row["message"] + "\n" + note).strip()
+    return row
 
 
 def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
@@ -175,14 +222,6 @@ def slurm_shard() -> tuple[int, int]:
             "--slurm-array outside a SLURM job array (no SLURM_ARRAY_TASK_ID / "
             "SLURM_ARRAY_TASK_COUNT)"
         ) from None
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write a small text file under a temporary name and rename it into place."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def measure(res) -> tuple[dict, dict] | None:

@@ -1,18 +1,16 @@
 """The run store: one self-describing HDF5 file per run, `DIR/runs/<run_id>.h5`.
 
 The only module that imports h5py. Files are written under a temporary name in the same directory
-and renamed when complete (os.replace is atomic on POSIX), so a file with the final name is always
-whole. The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when
-a field changes meaning or disappears (adding fields keeps it).
+and renamed when complete (files.atomic_path), so a file with the final name is always whole.
+The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when a field
+changes meaning or disappears (adding fields keeps it).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import platform
 import socket
-import tempfile
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -22,6 +20,7 @@ import numba
 import numpy as np
 
 from jamsweep import __version__
+from jamsweep.files import atomic_path
 from jamsweep.grid import RunSpec
 
 SCHEMA_VERSION = 1
@@ -49,18 +48,10 @@ def write_run(
     DIR/runs/<run_id>.h5 and return the path."""
     spec: RunSpec = result.spec
     final = run_path(directory, spec.run_id)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{spec.run_id}.", suffix=".h5.tmp", dir=final.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            _write_contents(f, result, config_yaml)
-            if observables is not None:
-                _write_observables(f["observables"], *observables)
-        os.replace(tmp, final)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(final) as tmp, h5py.File(tmp, "w") as f:
+        _write_contents(f, result, config_yaml)
+        if observables is not None:
+            _write_observables(f["observables"], *observables)
     return final
 
 

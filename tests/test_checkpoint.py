@@ -33,11 +33,13 @@ class StopAfter(Checkpointer):
         super().at_chunk_end(scene, st)
 
 
-def finish(spec, path, fire_chunk=10_000):
+def finish(spec, path, fire_chunk=10_000, expect_resume=True):
     scene = Scene(spec)
     scene.fire_chunk = fire_chunk
     scene.checkpointer = Checkpointer(path, every=float("inf"))
-    return scene.run()
+    res = scene.run()
+    assert (scene.resumed_at is not None) == expect_resume  # it really continued, or not
+    return res
 
 
 def assert_same(a, b):
@@ -102,7 +104,40 @@ def test_foreign_or_broken_checkpoint_is_ignored(tmp_path):
     spec = make_spec(relax={"max_time": 1.0})
     path = tmp_path / "cp.npz"
     path.write_bytes(b"garbage")
-    assert_same(finish(spec, path), run_scene(spec))
+    assert_same(finish(spec, path, expect_resume=False), run_scene(spec))
+    # a truncated real checkpoint (killed node): ignored too, never a failed run
+    scene = Scene(spec)
+    scene.checkpointer = StopAfter(path, "growth", 50)
+    with pytest.raises(Interrupted):
+        scene.run()
+    path.write_bytes(path.read_bytes()[:1000])
+    res = finish(spec, path, expect_resume=False)
+    assert res.status == "complete"
+    # a checkpoint of another spec (a recording option differs) is not resumed
+    scene = Scene(spec)
+    scene.checkpointer = StopAfter(path, "growth", 50)
+    with pytest.raises(Interrupted):
+        scene.run()
+    other = make_spec(relax={"max_time": 1.0}, record={"series_interval": 2.0})
+    assert other.run_id == spec.run_id
+    finish(other, path, expect_resume=False)
+
+
+def test_failed_checkpoint_write_does_not_fail_the_run(tmp_path, monkeypatch):
+    import errno
+
+    import jamsweep.checkpoint as ckpt
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(ckpt.np, "savez", full)
+    spec = make_spec(relax={"max_time": 1.0})
+    scene = Scene(spec)
+    scene.checkpointer = Checkpointer(tmp_path / "cp.npz", every=0.0)
+    res = scene.run()
+    assert res.status == "complete" and not (tmp_path / "cp.npz").exists()
+    assert not list(tmp_path.iterdir())  # no temporary left either
 
 
 def _campaign(tmp_path: Path) -> Path:
@@ -163,6 +198,7 @@ def test_killed_run_resumes_bitwise(tmp_path, how):
     proc = _start(cfg)
     text = proc.communicate(timeout=300)[0]
     assert proc.returncode == 0 and "1 complete" in text, text
+    assert "resumed at step" in text, text
     assert not cp.exists()
     ref = run_scene(spec)
     data = read_run(run_path(out, spec.run_id))
@@ -178,3 +214,50 @@ def test_max_wall_checkpoints_and_exits_zero(tmp_path):
     assert res.returncode == 0 and "1 checkpointed" in res.stdout, res.stdout + res.stderr
     spec = expand_grid(load_config(cfg))[0]
     assert checkpoint_path(tmp_path / "out", spec.run_id).exists()
+
+
+def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
+    """What SLURM does at the time limit: SIGTERM to every process of the job. The loky workers
+    checkpoint, the parent starts nothing new, prints its summary and exits 0; a re-launch
+    finishes everything, resuming the checkpointed runs."""
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "name": "sig",
+                "output": str(tmp_path / "out"),
+                "system": {"n_particles": 512},
+                "grid": {"phi": [0.86, 0.87, 0.88], "seeds": [1]},
+                "relax": {"max_time": 80.0, "ke_threshold": 1e-30},
+            }
+        )
+    )
+    cmd = [
+        sys.executable,
+        "-m",
+        "jamsweep.cli",
+        "run",
+        str(cfg),
+        "-j",
+        "2",
+        "--checkpoint-every",
+        "0.5s",
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+    )
+    t0 = time.monotonic()
+    while not list((tmp_path / "out" / "checkpoints").glob("*.npz")):
+        assert proc.poll() is None and time.monotonic() - t0 < 120
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGTERM)
+    text = proc.communicate(timeout=120)[0]
+    assert proc.returncode == 0 and "checkpointed" in text and "SIGTERM" in text, text
+    text = subprocess.run(cmd, capture_output=True, text=True, timeout=300).stderr
+    assert "resumed at step" in text, text
+    res = subprocess.run(
+        [sys.executable, "-m", "jamsweep.cli", "status", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
+    assert "3 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, res.stdout

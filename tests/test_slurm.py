@@ -52,12 +52,13 @@ def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
     out = tmp_path / "out"
     cfg = {
         "name": "array",
-        "output": str(out),
+        "output": "out",  # relative: the tasks must run where `submit` ran, not in OUT
         "system": {"n_particles": 32},
         "grid": {"phi": [0.6, 0.86, 0.9], "seeds": [1, 2]},
         "relax": {"method": "hybrid", "damped_time": 1.0},
     }
-    path = tmp_path / "array.yaml"
+    path = tmp_path / "my configs" / "array.yaml"  # a space in the path
+    path.parent.mkdir()
     path.write_text(yaml.safe_dump(cfg))
     jam = [sys.executable, "-m", "jamsweep.cli"]
     res = subprocess.run(
@@ -65,6 +66,7 @@ def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
         capture_output=True,
         text=True,
         timeout=60,
+        cwd=tmp_path,
     )
     assert res.returncode == 0, res.stdout + res.stderr
     job = res.stdout.strip().split()[-1]

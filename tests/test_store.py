@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from jamsweep.cli import app
 from jamsweep.protocol import run_scene
-from jamsweep.runner import execute, plan_runs, run_lock
+from jamsweep.runner import execute, plan_runs
 from jamsweep.store import SCHEMA_VERSION, StoreError, read_info, read_run, run_path, write_run
 
 DATA = Path(__file__).parent / "data"
@@ -131,11 +131,43 @@ def test_failed_runs_are_files_and_rerun_only_on_request(tmp_path):
 
 
 def test_lock_keeps_a_second_process_out(tmp_path):
+    """Another process holds the run's lock: execute leaves the run alone."""
+    import subprocess
+    import sys
+    import time
+
     spec = make_spec()
-    with run_lock(tmp_path, spec.run_id) as mine:
-        assert mine
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time; from pathlib import Path; from jamsweep.runner import run_lock\n"
+            f"with run_lock(Path({str(tmp_path)!r}), {spec.run_id!r}) as mine:\n"
+            "    print(mine, flush=True); time.sleep(30)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "True"
+        t0 = time.monotonic()
         assert execute(spec, tmp_path)["status"] == "locked"
+        assert time.monotonic() - t0 < 5
+    finally:
+        holder.kill()
+        holder.wait()
     assert not run_path(tmp_path, spec.run_id).exists()
+    assert execute(spec, tmp_path)["status"] == "complete"  # the lock died with its holder
+
+
+def test_run_finished_elsewhere_is_not_redone(tmp_path, result):
+    """Planned as pending, but another invocation wrote it meanwhile: not run again."""
+    spec = result.spec
+    assert plan_runs([spec], tmp_path).todo == [spec]
+    path = write_run(tmp_path, result)
+    stamp = path.stat().st_mtime_ns
+    assert execute(spec, tmp_path)["stop_reason"] == "done by another process"
+    assert path.stat().st_mtime_ns == stamp
 
 
 def test_cli_run_twice_skips_complete_runs(tmp_path):
@@ -184,8 +216,8 @@ def test_run_id_collision_is_an_error(tmp_path, result):
 
 
 def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
-    """A write that fails midway (ENOSPC) removes its temporary; the run is reported, not
-    lost: its checkpoint (if any) stays and the next invocation redoes it."""
+    """A write that fails midway (ENOSPC, simulated in the writer) removes its temporary; the
+    run is reported as a write error and stays pending, so the next invocation redoes it."""
     import errno
 
     import jamsweep.store as store
