@@ -37,6 +37,7 @@ relax:
   unjammed_energy: 1.0e-16      # unjammed if U_p / k_n is below this (RMS overlap ~ 1e-8)
 record:
   series_interval: 0.5          # time-series sampling interval, t_u (not part of the run id)
+  snapshot_interval: 0.0        # full snapshots (positions, velocities) every this many t_u; 0 = none
 observables:                    # computed into /observables of every complete run (not in the run id)
   enabled: true
   gxi_xi_max: 2.5               # g(xi) up to this xi = r_ij / (r_i + r_j)

@@ -103,6 +103,9 @@ class Checkpointer:
         arrays |= {f"series_{k}": np.asarray(v) for k, v in scene.series.items()}
         arrays["initial_positions"] = scene.initial_positions
         arrays["diameters"] = scene.diameters
+        if scene.snapshots:
+            t, pos, vel = zip(*scene.snapshots, strict=True)
+            arrays |= dict(snap_time=np.array(t), snap_pos=np.array(pos), snap_vel=np.array(vel))
         for key in ("growth_positions", "growth_velocities", "fire_state"):
             value = getattr(scene, key)
             if value is not None:
@@ -158,6 +161,10 @@ class Checkpointer:
         scene.growth_positions = data.get("growth_positions")
         scene.growth_velocities = data.get("growth_velocities")
         scene.fire_state = data.get("fire_state")
+        if "snap_time" in data:
+            scene.snapshots = list(
+                zip(data["snap_time"].tolist(), data["snap_pos"], data["snap_vel"], strict=True)
+            )
         scene.resumed_at = scene.step
         return st
 

@@ -230,8 +230,10 @@ def run(
     except (OSError, StoreError) as err:
         typer.echo(f"error: output directory {out}: {err}", err=True)
         raise typer.Exit(2) from None
-    config_yaml = Path(config).read_text()
-    write_text_atomic(out / CAMPAIGN_FILE, config_yaml)  # array tasks may write it at once
+    import yaml
+
+    write_text_atomic(out / CAMPAIGN_FILE, Path(config).read_text())  # tasks may write at once
+    config_yaml = yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)  # resolved
     typer.echo(
         f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
         f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "

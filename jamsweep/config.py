@@ -165,6 +165,9 @@ class Relax(_Model):
 
 class Record(_Model):
     series_interval: float = Field(default=0.5, gt=0, description="time-series sampling, t_u")
+    snapshot_interval: float = Field(
+        default=0.0, ge=0, description="full snapshots every this many t_u (0: none)"
+    )
 
 
 class Observables(_Model):

@@ -44,12 +44,15 @@ class RunSpec(BaseModel):
     integration: Integration
     relax: Relax
     series_interval: float = 0.5
+    snapshot_interval: float = 0.0
     observables: Observables = Observables()
 
     def identity(self) -> dict:
         """The parameters that define the result: everything except recording options and the
         relax settings that the chosen method never reads (so they cannot force reruns)."""
-        ident = self.model_dump(mode="json", exclude={"series_interval", "observables"})
+        ident = self.model_dump(
+            mode="json", exclude={"series_interval", "snapshot_interval", "observables"}
+        )
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
         if r.early_stop_unjammed:
@@ -123,6 +126,7 @@ def expand_grid(config: Config) -> list[RunSpec]:
         integration=config.integration,
         relax=config.relax,
         series_interval=config.record.series_interval,
+        snapshot_interval=config.record.snapshot_interval,
         observables=config.observables,
     )
     return [

@@ -304,6 +304,7 @@ class SceneResult:
     rebuilds: int
     wall_seconds: float
     final: dict[str, float]  # measures of the final state (kinetic, elastic, pressure, ...)
+    snapshots: list  # (time, positions, velocities) every record.snapshot_interval
     contact_times: dict[str, float]  # t_c per pair type (ss, ls, ll), Eq. 5
     restitutions: dict[str, float]  # e per pair type, Eq. 6
 
@@ -358,6 +359,11 @@ class Scene:
         )
         self.checks = 0
         self.steps_fire = 0
+        chunk_time = self.h * spec.integration.check_interval
+        self.snapshot_every = (
+            max(1, round(spec.snapshot_interval / chunk_time)) if spec.snapshot_interval else 0
+        )
+        self.snapshots: list[tuple[float, np.ndarray, np.ndarray]] = []  # (t, positions, v)
         # Everything below is what a checkpoint must hold to resume bit for bit (checkpoint.py).
         self.phase = "growth"  # growth -> damped -> fire (by relax.method) -> done
         self.relax_start: int | None = None  # step at which damped relaxation began
@@ -418,6 +424,8 @@ class Scene:
         self.checks += 1
         if self.checks % self.series_every == 0:
             self._sample(t, s, st.L, m)
+        if self.snapshot_every and self.checks % self.snapshot_every == 0:
+            self.snapshots.append((t, st.positions(), st.velocities()))
         return m
 
     def _check_overlap(self, m: dict, s: float, t: float) -> None:
@@ -625,6 +633,7 @@ class Scene:
             rebuilds=int(st.rebuilds[0]) if st is not None else 0,
             wall_seconds=self.wall_before + time.perf_counter() - self.t_start,
             final=final,
+            snapshots=self.snapshots,
             contact_times=spec.contact_times(),
             restitutions=spec.restitutions(),
         )

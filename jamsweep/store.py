@@ -121,6 +121,11 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     g.attrs["time"] = result.steps_growth * result.h
     _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
     _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
+    for k, (t, pos, vel) in enumerate(result.snapshots):
+        g = f.create_group(f"snapshots/{k}")
+        g.attrs["time"] = t
+        _dataset(g, "positions", pos, "l_u", f"snapshot {k}, wrapped into [0, L)")
+        _dataset(g, "velocities", vel, "l_u/t_u", f"snapshot {k}")
     f.create_group("observables")  # filled by the analysis step
 
 

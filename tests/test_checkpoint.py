@@ -261,3 +261,23 @@ def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
         text=True,
     )
     assert "3 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, res.stdout
+
+
+def test_snapshots_survive_a_resume_and_reach_the_file(tmp_path):
+    from jamsweep.runner import execute
+    from jamsweep.store import read_run
+
+    spec = make_spec(relax={"max_time": 4.0}, record={"snapshot_interval": 2.0})
+    ref = run_scene(spec)
+    assert len(ref.snapshots) >= 5
+    path = checkpoint_path(tmp_path, spec.run_id)
+    scene = Scene(spec)
+    scene.checkpointer = StopAfter(path, "damped", 10)
+    with pytest.raises(Interrupted):
+        scene.run()
+    row = execute(spec, tmp_path)
+    assert row["status"] == "complete" and row["resumed_at"] is not None
+    data = read_run(run_path(tmp_path, spec.run_id))
+    for k, (t, pos, _) in enumerate(ref.snapshots):
+        assert data[f"snapshots/{k}@attrs"]["time"] == t
+        assert np.array_equal(data[f"snapshots/{k}/positions"], pos)

@@ -252,17 +252,23 @@ def test_docs_schema_matches_the_files(tmp_path, result):
             system={"n_particles": 128},
             grid={"phi": [0.88]},
             relax={"method": "hybrid", "damped_time": 1.0},
+            record={"snapshot_interval": 5.0},
         )
     )
+    assert result.snapshots
     path = write_run(tmp_path, result, "", measure(result))
     with h5py.File(path) as f:
         in_file = set(f.attrs)
+        # /snapshots/<k> are documented once, as k = 0
+        in_file |= {"/snapshots/0"} if "snapshots/1" in f else set()
         documented_obs = set(
             re.findall(r"`(\w+)`", doc.split("/observables` attributes")[1].split("\n")[0])
         )
         assert {k for k in f["observables"].attrs if not k.endswith(".units")} == documented_obs
-        f.visititems(lambda name, obj: in_file.add("/" + name))
-    documented = {n.split(" ")[0] for n in names}
+        f.visititems(
+            lambda name, obj: in_file.add("/" + re.sub(r"^snapshots/\d+", "snapshots/0", name))
+        )
+    documented = {n.split(" ")[0].replace("<k>", "0") for n in names}
     missing_in_file = {
         n for n in documented if n.startswith("/") and n not in in_file and n != "/final"
     }
