@@ -174,16 +174,7 @@ class State:
 
         Returns (status, steps done); see kernel.integrate.md_steps."""
         status, done, self.pairs, self.shift = integrate.md_steps(
-            self.x,
-            self.y,
-            self.R,
-            self.P,
-            self.ids,
-            self.xb,
-            self.yb,
-            self.nb_start,
-            self.pairs,
-            self.shift,
+            *self.kernel_arrays(),
             self.s_build,
             self.L,
             k_n,
@@ -198,6 +189,21 @@ class State:
             self.rebuilds,
         )
         return status, done
+
+    def kernel_arrays(self) -> tuple:
+        """The arrays every stepping kernel takes first, in its order (kernel.integrate)."""
+        return (
+            self.x,
+            self.y,
+            self.R,
+            self.P,
+            self.ids,
+            self.xb,
+            self.yb,
+            self.nb_start,
+            self.pairs,
+            self.shift,
+        )
 
     def reference_separations(self) -> tuple[np.ndarray, np.ndarray]:
         """FIRE's per-pair reference separations of the current list and positions."""
@@ -514,16 +520,7 @@ class Scene:
             n = min(chunk, r.fire_max_steps - self.steps_fire)
             (status, done, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0, dy0) = (
                 fire.fire_steps(
-                    st.x,
-                    st.y,
-                    st.R,
-                    st.P,
-                    st.ids,
-                    st.xb,
-                    st.yb,
-                    st.nb_start,
-                    st.pairs,
-                    st.shift,
+                    *st.kernel_arrays(),
                     dx0,
                     dy0,
                     st.L,
@@ -560,18 +557,7 @@ class Scene:
 
     def _fire_prepare(self, st: State) -> tuple[np.ndarray, np.ndarray]:
         st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(
-            st.x,
-            st.y,
-            st.R,
-            st.P,
-            st.ids,
-            st.xb,
-            st.yb,
-            st.nb_start,
-            st.pairs,
-            st.shift,
-            st.L,
-            self.spec.integration.skin,
+            *st.kernel_arrays(), st.L, self.spec.integration.skin
         )
         st.s_build[0] = 1.0
         return dx0, dy0

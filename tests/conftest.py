@@ -60,3 +60,23 @@ def brute_force_pairs(x, y, r, L):
         for c in range(4):
             res[k, c] = out[k][c]
     return res
+
+
+def write_campaign(tmp_path, name: str = "tiny", seeds=(1,), **sections):
+    """A tiny hybrid campaign (N = 32, phi 0.6 and 0.9) written to tmp_path/<name>.yaml.
+
+    Returns (config path, output directory); sections override the defaults."""
+    import yaml
+
+    out = tmp_path / "out"
+    cfg = {
+        "name": name,
+        "output": str(out),
+        "system": {"n_particles": 32},
+        "grid": {"phi": [0.6, 0.9], "seeds": list(seeds)},
+        "relax": {"method": "hybrid", "damped_time": 1.0},
+        **sections,
+    }
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path, out

@@ -1,6 +1,6 @@
 """`jamsweep run` end to end on a tiny campaign, through typer's CliRunner."""
 
-import yaml
+from conftest import write_campaign
 from typer.testing import CliRunner
 
 from jamsweep.cli import app
@@ -8,16 +8,7 @@ from jamsweep.store import read_info
 
 
 def test_run_writes_run_files(tmp_path):
-    out = tmp_path / "out"
-    cfg = {
-        "name": "tiny",
-        "output": str(out),
-        "system": {"n_particles": 32},
-        "grid": {"phi": [0.6, 0.9], "seeds": [1]},
-        "relax": {"method": "hybrid", "damped_time": 1.0},
-    }
-    path = tmp_path / "tiny.yaml"
-    path.write_text(yaml.safe_dump(cfg))
+    path, out = write_campaign(tmp_path, "tiny", seeds=(1,))
     res = CliRunner().invoke(app, ["run", str(path), "-j", "1"])
     assert res.exit_code == 0, res.output
     infos = sorted((read_info(f) for f in (out / "runs").glob("*.h5")), key=lambda i: i.phi)

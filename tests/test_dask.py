@@ -2,6 +2,7 @@
 
 import pytest
 import yaml
+from conftest import write_campaign
 from typer.testing import CliRunner
 
 from jamsweep.cli import app
@@ -12,16 +13,7 @@ distributed = pytest.importorskip("dask.distributed")
 
 
 def test_dask_local_cluster_runs_the_campaign(tmp_path):
-    out = tmp_path / "out"
-    cfg = {
-        "name": "dask",
-        "output": str(out),
-        "system": {"n_particles": 32},
-        "grid": {"phi": [0.6, 0.9], "seeds": [1, 2]},
-        "relax": {"method": "hybrid", "damped_time": 1.0},
-    }
-    path = tmp_path / "dask.yaml"
-    path.write_text(yaml.safe_dump(cfg))
+    path, out = write_campaign(tmp_path, "dask", seeds=(1, 2))
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import make_spec
+from conftest import make_spec, write_campaign
 from typer.testing import CliRunner
 
 from jamsweep.cli import app
@@ -171,16 +171,7 @@ def test_run_finished_elsewhere_is_not_redone(tmp_path, result):
 
 
 def test_cli_run_twice_skips_complete_runs(tmp_path):
-    out = tmp_path / "out"
-    cfg = {
-        "name": "tiny",
-        "output": str(out),
-        "system": {"n_particles": 32},
-        "grid": {"phi": [0.6, 0.9], "seeds": [1]},
-        "relax": {"method": "hybrid", "damped_time": 1.0},
-    }
-    path = tmp_path / "tiny.yaml"
-    path.write_text(yaml.safe_dump(cfg))
+    path, out = write_campaign(tmp_path)
     res = CliRunner().invoke(app, ["run", str(path), "-j", "1"])
     assert res.exit_code == 0, res.output
     files = sorted((out / "runs").glob("*.h5"))
