@@ -433,6 +433,8 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
     for rho in sorted({s.rho for s in specs}):
         c = Counter(state[s.run_id] for s in specs if s.rho == rho)
         typer.echo(f"  rho = {rho:g}: " + ", ".join(f"{c[g]} {g}" for g in groups))
+    total = sum(s.estimated_particle_steps() for s in specs)
+    typer.echo(f"total: {total:.3e} particle-steps ~ {total / PLAN_RATE / 3600:.2f} core-hours")
     typer.echo(
         f"remaining: {remaining:.3e} particle-steps ~ {remaining / PLAN_RATE / 3600:.2f} "
         f"core-hours at {PLAN_RATE:.0e} particle-steps/s (an estimate, see plan)"
