@@ -1,4 +1,4 @@
-# jamsweep: `make demo` (set up, run the small default campaign) and `make test`.
+# jamsweep: `make demo` (set up, run and reduce the small default campaign) and `make test`.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -17,6 +17,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/jamsweep plan configs/demo.yaml
 	$(BIN)/jamsweep run configs/demo.yaml
+	$(BIN)/jamsweep reduce results/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"

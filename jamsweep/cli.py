@@ -450,5 +450,47 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
         typer.echo(f"  unreadable {spec.run_id}: {why}")
 
 
+@app.command()
+def reduce(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
+    """Collapse all runs into tables (DIR/tables) and fits: phi_c per sample and per rho, the
+    weighted-sum model. (Power laws, P(f*) fits and figures: not yet.)"""
+    from jamsweep import reduce as red_mod
+    from jamsweep.store import StoreError
+
+    try:
+        red = red_mod.reduce(directory)
+    except StoreError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    out = red_mod.write_tables(directory, red)
+    c = red.fits["counts"]
+    typer.echo(
+        f"{c['complete']} complete runs, {c['failed']} failed, {c['unreadable']} unreadable "
+        f"-> {out}"
+    )
+    for r in red.failed:
+        typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
+    for why in red.unreadable:
+        typer.echo(f"  unreadable: {why}")
+    typer.echo(f"{'rho':>5} {'phi_c':>9} {'stderr':>8} {'samples':>7}   (method: z jump)")
+    for r in red.per_rho.itertuples():
+        typer.echo(f"{r.rho:5.3g} {r.phi_c:9.5f} {r.stderr:8.5f} {int(r.n_samples):7d}")
+    ws = red.fits["weighted_sum"]
+    if "w1" in ws:
+        typer.echo(
+            f"weighted sum (Eq. 8): w1 = {ws['w1']:.4f} +- {ws['w1_stderr']:.4f} "
+            f"(report {fit_report('w1')}), w2 = {ws['w2']:.4f} +- {ws['w2_stderr']:.4f} "
+            f"(report {fit_report('w2')})"
+        )
+    else:
+        typer.echo(f"weighted sum (Eq. 8): {ws['note']}")
+
+
+def fit_report(key: str) -> str:
+    from jamsweep.fit import REPORT
+
+    return f"{REPORT[key]:.4f}"
+
+
 if __name__ == "__main__":
     app()

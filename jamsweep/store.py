@@ -188,6 +188,39 @@ def read_info(path: Path) -> RunInfo:
         raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
 
 
+TABLE_ATTRS = (
+    "run_id",
+    "rho",
+    "phi",
+    "seed",
+    "n_particles",
+    "k_n",
+    "eta_n",
+    "growth_rate",
+    "initial_fraction",
+    "init",
+    "relax_method",
+    "dt",
+    "box_length",
+    "status",
+    "stop_reason",
+    "wall_seconds",
+    "steps",
+    "relax_time",
+)
+
+
+def read_row(path: Path) -> dict:
+    """One row of the tidy run table: root parameters, /final measures (prefixed final_) and
+    /observables scalars. Reads attributes only."""
+    read_info(path)
+    with h5py.File(path, "r") as f:
+        row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
+        row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
+        row |= {k: _plain(v) for k, v in f["observables"].attrs.items() if not k.endswith(".units")}
+    return row
+
+
 def read_run(path: Path) -> dict:
     """Everything in a run file as plain Python/numpy objects (for tests and analysis)."""
     read_info(path)

@@ -1,0 +1,129 @@
+"""Fits on the tidy run table (pure functions: DataFrame in, numbers out).
+
+phi_c per sample, by the z jump: a sample is (rho, seed, n_particles); its runs at increasing phi
+are unjammed, then jammed (observables.jammed). phi_c is the midpoint between the highest
+unjammed phi below the lowest jammed one and that jammed phi; its uncertainty is half that
+bracket (a uniform prior in it: the standard error is bracket / sqrt(12)). Per rho: the mean over
+samples with its standard error. Each run's delta_phi is relative to its own sample's phi_c.
+
+Weighted-sum model (report Eqs. 7-8): phi_c(rho) = w1 phi_1(rho) + w2 phi_2 with
+phi_1 = (pi/2)(rho^2 + 1)/(rho + 1)^2 and phi_2 = pi/4, by weighted linear least squares
+(weights 1/stderr^2), with the covariance of (w1, w2) scaled by the reduced chi^2 when there
+are more points than parameters.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+SAMPLE = ["rho", "seed", "n_particles"]
+
+# the report's numbers (PHYSICS.md section 7)
+REPORT = {"w1": 0.1213, "w2": 0.9550}
+
+
+def phi_1(rho):
+    rho = np.asarray(rho, float)
+    return 0.5 * math.pi * (rho**2 + 1) / (rho + 1) ** 2
+
+
+PHI_2 = math.pi / 4
+
+
+def phi_c_per_sample(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per sample: phi_c, its bracket (phi_lo, phi_hi) and standard error.
+
+    Samples without both an unjammed and a jammed run below/above get NaN and a `note`."""
+    rows = []
+    for key, g in runs.groupby(SAMPLE):
+        g = g.sort_values("phi")
+        jammed = g["jammed"].astype(bool).to_numpy()
+        phi = g["phi"].to_numpy()
+        row = dict(zip(SAMPLE, key, strict=True), n_runs=len(g), method="z_jump")
+        if not jammed.any() or jammed.all():
+            row |= dict(
+                phi_c=np.nan,
+                phi_lo=np.nan,
+                phi_hi=np.nan,
+                stderr=np.nan,
+                note="no bracket: all runs " + ("jammed" if jammed.all() else "unjammed"),
+            )
+        else:
+            hi = phi[np.argmax(jammed)]  # the lowest jammed phi
+            below = phi[(~jammed) & (phi < hi)]
+            if below.size == 0:
+                row |= dict(
+                    phi_c=np.nan,
+                    phi_lo=np.nan,
+                    phi_hi=hi,
+                    stderr=np.nan,
+                    note="no unjammed run below the lowest jammed one",
+                )
+            else:
+                lo = below.max()
+                late = int(((~jammed) & (phi > hi)).sum())
+                row |= dict(
+                    phi_c=0.5 * (lo + hi),
+                    phi_lo=lo,
+                    phi_hi=hi,
+                    stderr=(hi - lo) / math.sqrt(12),
+                    note=f"{late} unjammed run(s) above phi_hi" if late else "",
+                )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def phi_c_per_rho(samples: pd.DataFrame) -> pd.DataFrame:
+    """Mean phi_c over samples per rho. Its standard error adds the scatter between samples
+    (standard error of the mean) and their bracket errors: sqrt(sem^2 + mean(se_i^2) / n), so a
+    coarse phi grid on which all samples land in the same bracket is not taken as exact."""
+    rows = []
+    for rho, g in samples.dropna(subset=["phi_c"]).groupby("rho"):
+        v = g["phi_c"].to_numpy()
+        n = len(v)
+        sem2 = v.var(ddof=1) / n if n > 1 else 0.0
+        err = math.sqrt(sem2 + float(np.mean(g["stderr"].to_numpy() ** 2)) / n)
+        rows.append(dict(rho=rho, phi_c=v.mean(), stderr=err, n_samples=n))
+    return pd.DataFrame(rows, columns=["rho", "phi_c", "stderr", "n_samples"])
+
+
+def add_delta_phi(runs: pd.DataFrame, samples: pd.DataFrame) -> pd.DataFrame:
+    """runs with delta_phi = phi - phi_c of the run's own sample (NaN without a bracket)."""
+    merged = runs.merge(samples[SAMPLE + ["phi_c"]], on=SAMPLE, how="left")
+    merged["delta_phi"] = merged["phi"] - merged["phi_c"]
+    return merged
+
+
+def weighted_sum(per_rho: pd.DataFrame) -> dict:
+    """w1, w2 of Eq. 8 with standard errors, their correlation and the residuals."""
+    ok = per_rho.dropna(subset=["phi_c"])
+    if len(ok) < 2:
+        return {"note": f"needs phi_c at >= 2 values of rho, have {len(ok)}"}
+    A = np.column_stack([phi_1(ok["rho"]), np.full(len(ok), PHI_2)])
+    y = ok["phi_c"].to_numpy()
+    err = ok["stderr"].to_numpy()
+    err = np.where(np.isfinite(err) & (err > 0), err, np.nanmax(np.r_[err, 1e-6]))
+    W = 1.0 / err**2
+    AtW = A.T * W
+    cov = np.linalg.inv(AtW @ A)
+    w = cov @ AtW @ y
+    resid = y - A @ w
+    dof = len(y) - 2
+    chi2 = float(np.sum(W * resid**2))
+    if dof > 0:
+        cov = cov * max(chi2 / dof, 1.0)  # never claim more precision than the scatter allows
+    se = np.sqrt(np.diag(cov))
+    return dict(
+        w1=float(w[0]),
+        w1_stderr=float(se[0]),
+        w2=float(w[1]),
+        w2_stderr=float(se[1]),
+        correlation=float(cov[0, 1] / (se[0] * se[1])),
+        chi2=chi2,
+        dof=dof,
+        residuals={f"{r:g}": float(e) for r, e in zip(ok["rho"], resid, strict=True)},
+        report=REPORT,
+    )

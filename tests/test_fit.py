@@ -1,0 +1,71 @@
+"""Fits recover planted values; reduce turns a campaign directory into tables."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import write_campaign
+from typer.testing import CliRunner
+
+from jamsweep import fit
+from jamsweep.cli import app
+
+
+def synthetic_runs(phi_c_by_sample: dict, grid: np.ndarray) -> pd.DataFrame:
+    rows = []
+    for (rho, seed), pc in phi_c_by_sample.items():
+        for phi in grid:
+            rows.append(dict(rho=rho, seed=seed, n_particles=1024, phi=phi, jammed=int(phi > pc)))
+    return pd.DataFrame(rows)
+
+
+def test_phi_c_per_sample_brackets_the_planted_value():
+    rng = np.random.default_rng(3)
+    grid = np.round(np.arange(0.80, 0.90, 0.002), 6)
+    planted = {(1.4, s): 0.84 + rng.normal(0, 0.004) for s in range(8)}
+    samples = fit.phi_c_per_sample(synthetic_runs(planted, grid))
+    for r in samples.itertuples():
+        truth = planted[(r.rho, r.seed)]
+        assert r.phi_lo < truth <= r.phi_hi and r.phi_hi - r.phi_lo == pytest.approx(0.002)
+        assert abs(r.phi_c - truth) <= 0.001 + 1e-12
+    per = fit.phi_c_per_rho(samples)
+    mean = np.mean(list(planted.values()))
+    assert abs(per.phi_c.iloc[0] - mean) < 3 * per.stderr.iloc[0]
+    runs = fit.add_delta_phi(synthetic_runs(planted, grid), samples)
+    assert np.all(np.sign(runs.delta_phi) == np.where(runs.jammed == 1, 1, -1))
+
+
+def test_sample_without_bracket_is_reported_not_guessed():
+    runs = synthetic_runs({(1.4, 1): 0.95}, np.array([0.8, 0.85]))
+    s = fit.phi_c_per_sample(runs)
+    assert np.isnan(s.phi_c.iloc[0]) and "unjammed" in s.note.iloc[0]
+
+
+def test_weighted_sum_recovers_planted_weights():
+    rng = np.random.default_rng(7)
+    rho = np.array([1.2, 1.4, 1.6, 1.8, 2.0, 2.2, 2.4])
+    w1, w2, err = 0.1213, 0.9550, 5e-4
+    phi_c = w1 * fit.phi_1(rho) + w2 * fit.PHI_2 + rng.normal(0, err, rho.size)
+    res = fit.weighted_sum(pd.DataFrame(dict(rho=rho, phi_c=phi_c, stderr=err, n_samples=4)))
+    assert abs(res["w1"] - w1) < 3 * res["w1_stderr"]
+    assert abs(res["w2"] - w2) < 3 * res["w2_stderr"]
+    assert res["dof"] == 5 and len(res["residuals"]) == 7
+
+
+def test_reduce_a_campaign_directory(tmp_path):
+    path, out = write_campaign(tmp_path, seeds=(1, 2))
+    assert CliRunner().invoke(app, ["run", str(path), "-j", "1"]).exit_code == 0
+    res = CliRunner().invoke(app, ["reduce", str(out)])
+    assert res.exit_code == 0, res.output
+    runs = pd.read_parquet(out / "tables" / "runs.parquet")
+    assert len(runs) == 4 and {"z", "pressure", "delta_phi", "final_contacts"} <= set(runs)
+    fits = json.loads((out / "tables" / "fits.json").read_text())
+    assert fits["phi_c"]["1.4"]["value"] == pytest.approx(0.75)  # bracket (0.6, 0.9)
+    assert fits["counts"] == {"complete": 4, "failed": 0, "unreadable": 0}
+    assert pd.read_csv(out / "tables" / "runs.csv").shape[0] == 4
+
+
+def test_reduce_empty_directory_is_a_clear_error(tmp_path):
+    res = CliRunner().invoke(app, ["reduce", str(tmp_path)])
+    assert res.exit_code == 2 and "no complete runs" in res.output
