@@ -453,7 +453,7 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
 @app.command()
 def reduce(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
     """Collapse all runs into tables (DIR/tables) and fits: phi_c per sample and per rho, the
-    weighted-sum model. (Power laws, P(f*) fits and figures: not yet.)"""
+    weighted-sum model, shared exponents and per-rho amplitudes. (P(f*) fits, figures: not yet.)"""
     from jamsweep import reduce as red_mod
     from jamsweep.store import StoreError
 
@@ -484,6 +484,14 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
         )
     else:
         typer.echo(f"weighted sum (Eq. 8): {ws['note']}")
+    exps = red.fits.get("exponents", {})
+    if exps:
+        typer.echo(
+            f"power laws over {red.fits['n_runs']} runs in the scaling window "
+            "(exponent: ours +- stderr, report):"
+        )
+        for name, e in exps.items():
+            typer.echo(f"  {name:>8} = {e['value']:.3f} +- {e['stderr']:.3f}   ({e['report']})")
 
 
 def fit_report(key: str) -> str:

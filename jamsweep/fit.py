@@ -127,3 +127,81 @@ def weighted_sum(per_rho: pd.DataFrame) -> dict:
         residuals={f"{r:g}": float(e) for r, e in zip(ok["rho"], resid, strict=True)},
         report=REPORT,
     )
+
+
+# observable -> (exponent name, amplitude name, sign): y = A delta_phi^(sign * exponent)
+POWER_LAWS = {
+    "mean_overlap": ("mu", "A_delta", 1),  # Eq. 9
+    "delta_z": ("zeta", "A_z", 1),  # Eq. 10
+    "pressure": ("psi", "A_p", 1),  # Eq. 11
+    "max_overlap": ("lambda", "A_m", 1),  # Eq. 12
+    "g_plus": ("eta_plus", "A_plus", -1),  # Eq. 14
+}
+REPORT_EXPONENTS = {"mu": 1.0, "zeta": 0.55, "psi": 1.03, "lambda": 0.97, "eta_plus": 0.962}
+
+
+def scaling_window(
+    runs: pd.DataFrame, max_delta_phi: float = 0.1, min_pn2: float = 10.0
+) -> pd.DataFrame:
+    """Jammed runs in the scaling regime: 0 < delta_phi <= max_delta_phi and p N^2 / k_n above
+    min_pn2 (away from the finite-size crossover at p ~ k_n / N^2)."""
+    pn2 = runs["pressure"] / runs["k_n"] * runs["n_particles"].astype(float) ** 2
+    keep = (
+        (runs["jammed"] == 1)
+        & (runs["delta_phi"] > 0)
+        & (runs["delta_phi"] <= max_delta_phi)
+        & (pn2 > min_pn2)
+    )
+    return runs[keep]
+
+
+def _shared_exponent_fit(log_x, log_y, groups):
+    """log y = log A_g + e log x, e shared: returns (e, {g: log A_g})."""
+    labels = sorted(set(groups))
+    cols = [log_x] + [(groups == g).astype(float) for g in labels]
+    A = np.column_stack(cols)
+    coef, *_ = np.linalg.lstsq(A, log_y, rcond=None)
+    return coef[0], dict(zip(labels, coef[1:], strict=True))
+
+
+def power_laws(window: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
+    """Shared exponents and per-rho amplitudes of Eqs. 9-12, 14 by least squares in log-log,
+    with standard errors from a bootstrap over samples (rho, seed, N), resampled within rho."""
+    rng = np.random.default_rng(seed)
+    out: dict = {"exponents": {}, "amplitudes": {}, "n_runs": int(len(window))}
+    keys = window[SAMPLE].drop_duplicates().reset_index(drop=True)
+    by_rho = {rho: g.index.to_numpy() for rho, g in keys.groupby("rho")}
+    sample_of = window.merge(keys.reset_index(), on=SAMPLE)["index"].to_numpy()
+    for obs, (ename, aname, sign) in POWER_LAWS.items():
+        ok = window[obs].to_numpy() > 0
+        if ok.sum() < 3:
+            continue
+        x = np.log(window["delta_phi"].to_numpy()[ok])
+        y = np.log(window[obs].to_numpy()[ok])
+        rho = window["rho"].to_numpy()[ok]
+        samp = sample_of[ok]
+        e, logA = _shared_exponent_fit(x, y, rho)
+        boot_e, boot_a = [], {r: [] for r in logA}
+        for _ in range(n_boot):
+            pick = np.concatenate([rng.choice(ix, size=len(ix)) for ix in by_rho.values()])
+            rows = np.concatenate([np.flatnonzero(samp == k) for k in pick])
+            if len(set(rho[rows])) < len(logA) or np.ptp(x[rows]) == 0:
+                continue
+            be, ba = _shared_exponent_fit(x[rows], y[rows], rho[rows])
+            boot_e.append(be)
+            for r, v in ba.items():
+                boot_a[r].append(np.exp(v))
+        se = float(np.std(boot_e, ddof=1)) if len(boot_e) > 1 else float("nan")
+        out["exponents"][ename] = {
+            "value": float(sign * e),
+            "stderr": se,
+            "report": REPORT_EXPONENTS[ename],
+        }
+        for r, v in logA.items():
+            a = out["amplitudes"].setdefault(f"{r:g}", {})
+            bs = boot_a[r]
+            a[aname] = {
+                "value": float(np.exp(v)),
+                "stderr": float(np.std(bs, ddof=1)) if len(bs) > 1 else float("nan"),
+            }
+    return out

@@ -58,6 +58,10 @@ def reduce(directory: Path) -> Reduced:
         "phi_c_method": "z_jump: midpoint of the bracket between the highest unjammed and the "
         "lowest jammed phi of each sample; stderr = bracket / sqrt(12)",
         "weighted_sum": fit.weighted_sum(per_rho),
+        **fit.power_laws(fit.scaling_window(runs)),
+        "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
+        "log-log least squares, exponent shared by all rho, amplitude per rho; "
+        "stderr from 200 bootstrap resamplings of samples within each rho",
         "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
     }
     return Reduced(runs, samples, per_rho, fits, failed, unreadable)

@@ -69,3 +69,42 @@ def test_reduce_a_campaign_directory(tmp_path):
 def test_reduce_empty_directory_is_a_clear_error(tmp_path):
     res = CliRunner().invoke(app, ["reduce", str(tmp_path)])
     assert res.exit_code == 2 and "no complete runs" in res.output
+
+
+def test_power_laws_recover_planted_exponents_and_amplitudes():
+    """Planted: shared exponents, per-rho amplitudes, 2 % log-normal noise, 6 samples per rho."""
+    rng = np.random.default_rng(11)
+    planted = {
+        "mean_overlap": (1.0, {1.4: 0.30, 2.4: 0.22}),
+        "delta_z": (0.5, {1.4: 3.5, 2.4: 3.0}),
+        "pressure": (1.0, {1.4: 1200.0, 2.4: 900.0}),
+        "max_overlap": (0.97, {1.4: 1.4, 2.4: 1.1}),
+        "g_plus": (-0.96, {1.4: 2.0, 2.4: 1.6}),
+    }
+    rows = []
+    for rho in (1.4, 2.4):
+        for seed in range(6):
+            for dphi in np.geomspace(1e-3, 5e-2, 8):
+                row = dict(
+                    rho=rho,
+                    seed=seed,
+                    n_particles=1024,
+                    k_n=1e4,
+                    jammed=1,
+                    delta_phi=dphi,
+                    phi=0.84 + dphi,
+                )
+                for obs, (e, amp) in planted.items():
+                    row[obs] = amp[rho] * dphi**e * np.exp(rng.normal(0, 0.02))
+                rows.append(row)
+    window = fit.scaling_window(pd.DataFrame(rows))
+    assert len(window) == len(rows)
+    res = fit.power_laws(window)
+    for obs, (e, amp) in planted.items():
+        ename, aname, sign = fit.POWER_LAWS[obs]
+        got = res["exponents"][ename]
+        assert abs(got["value"] - sign * e) < 4 * got["stderr"], (obs, got)
+        assert got["stderr"] < 0.02
+        for rho, a in amp.items():
+            ga = res["amplitudes"][f"{rho:g}"][aname]
+            assert abs(ga["value"] - a) < 4 * ga["stderr"], (obs, rho, ga)
