@@ -492,6 +492,12 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
         )
         for name, e in exps.items():
             typer.echo(f"  {name:>8} = {e['value']:.3f} +- {e['stderr']:.3f}   ({e['report']})")
+    for rho, d in red.fits.get("delta_g", {}).items():
+        typer.echo(
+            f"<delta>_G below phi_c, rho = {rho}: slope {d['slope']:.3f} +- "
+            f"{d['slope_stderr']:.3f} (report {d['report_slope']}), jump at phi_c "
+            f"{d['jump']:.4f}"
+        )
 
 
 def fit_report(key: str) -> str:

@@ -205,3 +205,30 @@ def power_laws(window: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
                 "stderr": float(np.std(bs, ddof=1)) if len(bs) > 1 else float("nan"),
             }
     return out
+
+
+def delta_g_below(runs: pd.DataFrame, far: float = 0.01) -> dict:
+    """<delta>_G below phi_c (report Sec. IV, Fig. 6), per rho: the slope d<delta>_G/dphi of a
+    straight line through the unjammed runs with delta_phi < -far (report: 0.357), and the jump
+    at phi_c: mean over samples of <delta>_G of the lowest jammed run minus the line there."""
+    out = {}
+    for rho, g in runs.dropna(subset=["delta_phi", "mean_overlap_g"]).groupby("rho"):
+        below = g[(g["jammed"] == 0) & (g["delta_phi"] < -far)]
+        if len(below) < 3 or np.ptp(below["phi"]) == 0:
+            continue
+        (slope, icpt), cov = np.polyfit(below["phi"], below["mean_overlap_g"], 1, cov=True)
+        jumps = []
+        for _, s in g[g["jammed"] == 1].groupby(SAMPLE):
+            first = s.loc[s["phi"].idxmin()]
+            jumps.append(first["mean_overlap_g"] - (slope * first["phi"] + icpt))
+        out[f"{rho:g}"] = {
+            "slope": float(slope),
+            "slope_stderr": float(np.sqrt(cov[0, 0])),
+            "jump": float(np.mean(jumps)) if jumps else float("nan"),
+            "jump_stderr": float(np.std(jumps, ddof=1) / np.sqrt(len(jumps)))
+            if len(jumps) > 1
+            else float("nan"),
+            "n_below": int(len(below)),
+            "report_slope": 0.357,
+        }
+    return out

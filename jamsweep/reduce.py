@@ -59,6 +59,7 @@ def reduce(directory: Path) -> Reduced:
         "lowest jammed phi of each sample; stderr = bracket / sqrt(12)",
         "weighted_sum": fit.weighted_sum(per_rho),
         **fit.power_laws(fit.scaling_window(runs)),
+        "delta_g": fit.delta_g_below(runs),
         "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
         "log-log least squares, exponent shared by all rho, amplitude per rho; "
         "stderr from 200 bootstrap resamplings of samples within each rho",

@@ -108,3 +108,27 @@ def test_power_laws_recover_planted_exponents_and_amplitudes():
         for rho, a in amp.items():
             ga = res["amplitudes"][f"{rho:g}"][aname]
             assert abs(ga["value"] - a) < 4 * ga["stderr"], (obs, rho, ga)
+
+
+def test_delta_g_slope_and_jump():
+    rng = np.random.default_rng(5)
+    rows = []
+    for seed in range(4):
+        pc = 0.84 + rng.normal(0, 0.002)
+        for phi in np.round(np.arange(0.78, 0.88, 0.004), 6):
+            jammed = int(phi > pc)
+            value = 0.357 * (phi - 0.84) - 0.05 + (0.01 if jammed else 0.0) + rng.normal(0, 2e-4)
+            rows.append(
+                dict(
+                    rho=1.4,
+                    seed=seed,
+                    n_particles=1024,
+                    phi=phi,
+                    jammed=jammed,
+                    delta_phi=phi - pc,
+                    mean_overlap_g=value,
+                )
+            )
+    res = fit.delta_g_below(pd.DataFrame(rows))["1.4"]
+    assert abs(res["slope"] - 0.357) < 4 * res["slope_stderr"]
+    assert res["jump"] == pytest.approx(0.01, abs=0.002)
