@@ -498,6 +498,17 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
             f"{d['slope_stderr']:.3f} (report {d['report_slope']}), jump at phi_c "
             f"{d['jump']:.4f}"
         )
+    for rho, ff in red.fits.get("force_fit", {}).items():
+        if "A0" in ff:
+            typer.echo(
+                f"P(f*) fit (Eq. 15), rho = {rho}, {ff['n_forces']} forces: "
+                + ", ".join(
+                    f"{k} = {ff[k]['value']:.3f} +- {ff[k]['stderr']:.3f}"
+                    for k in ("A0", "A1", "a0", "a1", "a2")
+                )
+            )
+        else:
+            typer.echo(f"P(f*) fit (Eq. 15), rho = {rho}: {ff['note']}")
 
 
 def fit_report(key: str) -> str:

@@ -232,3 +232,42 @@ def delta_g_below(runs: pd.DataFrame, far: float = 0.01) -> dict:
             "report_slope": 0.357,
         }
     return out
+
+
+REPORT_FORCE_FIT = {"A0": 0.076, "A1": 0.74, "a0": 0.23, "a1": 0.11, "a2": 0.36}  # rho = 1.4
+
+
+def force_law(f, A0, A1, a0, a1, a2):
+    """Eq. 15: P(f*) = (A0 + A1 f*^a0) exp(-a1 f* - a2 f*^2)."""
+    return (A0 + A1 * np.power(f, a0)) * np.exp(-a1 * f - a2 * f * f)
+
+
+def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> dict:
+    """Fit Eq. 15 to the normalised histogram of pooled f* = f / <f> (least squares, Poisson
+    weights); parameters with standard errors from the covariance."""
+    from scipy.optimize import curve_fit
+
+    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
+    width = np.diff(edges)
+    density = counts / (len(scaled_forces) * width)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    sigma = np.sqrt(np.maximum(counts, 1)) / (len(scaled_forces) * width)
+    p0 = list(REPORT_FORCE_FIT.values())
+    popt, pcov = curve_fit(
+        force_law,
+        mid,
+        density,
+        p0=p0,
+        sigma=sigma,
+        absolute_sigma=True,
+        bounds=(0, [10, 10, 5, 10, 10]),
+        maxfev=20000,
+    )
+    se = np.sqrt(np.diag(pcov))
+    out = {
+        k: {"value": float(v), "stderr": float(e)}
+        for k, v, e in zip(REPORT_FORCE_FIT, popt, se, strict=True)
+    }
+    out["n_forces"] = int(len(scaled_forces))
+    out["report_rho_1.4"] = REPORT_FORCE_FIT
+    return out

@@ -11,11 +11,12 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from jamsweep import fit
 from jamsweep.files import write_text_atomic
-from jamsweep.store import RUNS, StoreError, read_row
+from jamsweep.store import RUNS, StoreError, read_forces, read_row, run_path
 
 TABLES = "tables"
 
@@ -60,12 +61,34 @@ def reduce(directory: Path) -> Reduced:
         "weighted_sum": fit.weighted_sum(per_rho),
         **fit.power_laws(fit.scaling_window(runs)),
         "delta_g": fit.delta_g_below(runs),
+        "force_fit": _force_fits(directory, runs),
         "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
         "log-log least squares, exponent shared by all rho, amplitude per rho; "
         "stderr from 200 bootstrap resamplings of samples within each rho",
         "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
     }
     return Reduced(runs, samples, per_rho, fits, failed, unreadable)
+
+
+def _force_fits(directory: Path, runs: pd.DataFrame, max_delta_phi: float = 0.1) -> dict:
+    """Eq. 15 per rho over the collapsed runs (jammed, 0 < delta_phi < 0.1): f* = f / <f> of
+    each run, pooled."""
+    out = {}
+    sel = runs[
+        (runs["jammed"] == 1) & (runs["delta_phi"] > 0) & (runs["delta_phi"] < max_delta_phi)
+    ]
+    for rho, g in sel.groupby("rho"):
+        pooled = []
+        for run_id in g["run_id"]:
+            f = read_forces(run_path(directory, run_id))
+            if f.size:
+                pooled.append(f / f.mean())
+        if pooled:
+            try:
+                out[f"{rho:g}"] = fit.force_fit(np.concatenate(pooled)) | {"n_runs": len(pooled)}
+            except RuntimeError as err:  # curve_fit did not converge: say so, keep the rest
+                out[f"{rho:g}"] = {"note": f"fit failed: {err}"}
+    return out
 
 
 def _clean(obj):

@@ -221,6 +221,13 @@ def read_row(path: Path) -> dict:
     return row
 
 
+def read_forces(path: Path) -> np.ndarray:
+    """/observables/forces of a run file (empty if the run stored none)."""
+    with h5py.File(path, "r") as f:
+        g = f.get("observables")
+        return g["forces"][()] if g is not None and "forces" in g else np.empty(0)
+
+
 def read_run(path: Path) -> dict:
     """Everything in a run file as plain Python/numpy objects (for tests and analysis)."""
     read_info(path)

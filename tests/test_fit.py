@@ -132,3 +132,14 @@ def test_delta_g_slope_and_jump():
     res = fit.delta_g_below(pd.DataFrame(rows))["1.4"]
     assert abs(res["slope"] - 0.357) < 4 * res["slope_stderr"]
     assert res["jump"] == pytest.approx(0.01, abs=0.002)
+
+
+def test_force_fit_recovers_the_planted_law():
+    """Forces drawn from Eq. 15 with the report's rho = 1.4 parameters, by rejection sampling."""
+    rng = np.random.default_rng(2)
+    truth = fit.REPORT_FORCE_FIT
+    f = rng.random(2_000_000) * 6.0
+    keep = rng.random(f.size) * 1.0 < fit.force_law(f, *truth.values())
+    res = fit.force_fit(f[keep])
+    for k, v in truth.items():
+        assert abs(res[k]["value"] - v) < 4 * res[k]["stderr"], (k, res[k], v)
