@@ -455,6 +455,7 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
     """Collapse all runs into tables (DIR/tables) and fits: phi_c per sample and per rho, the
     weighted-sum model, shared exponents and per-rho amplitudes. (P(f*) fits, figures: not yet.)"""
     from jamsweep import reduce as red_mod
+    from jamsweep.fit import REPORT
     from jamsweep.store import StoreError
 
     try:
@@ -479,8 +480,8 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
     if "w1" in ws:
         typer.echo(
             f"weighted sum (Eq. 8): w1 = {ws['w1']:.4f} +- {ws['w1_stderr']:.4f} "
-            f"(report {fit_report('w1')}), w2 = {ws['w2']:.4f} +- {ws['w2_stderr']:.4f} "
-            f"(report {fit_report('w2')})"
+            f"(report {REPORT['w1']:.4f}), w2 = {ws['w2']:.4f} +- {ws['w2_stderr']:.4f} "
+            f"(report {REPORT['w2']:.4f})"
         )
     else:
         typer.echo(f"weighted sum (Eq. 8): {ws['note']}")
@@ -509,12 +510,6 @@ def reduce(directory: Annotated[Path, typer.Argument(help="campaign output direc
             )
         else:
             typer.echo(f"P(f*) fit (Eq. 15), rho = {rho}: {ff['note']}")
-
-
-def fit_report(key: str) -> str:
-    from jamsweep.fit import REPORT
-
-    return f"{REPORT[key]:.4f}"
 
 
 if __name__ == "__main__":

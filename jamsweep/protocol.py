@@ -251,7 +251,7 @@ class State:
         self.rebuilds[0] += 1
 
     def stats(self, s: float, k_n: float) -> dict:
-        pairs, energy, dmax, virial = contact.contact_stats(
+        n_overlaps, energy, dmax, virial = contact.contact_stats(
             self.x,
             self.y,
             self.R,
@@ -266,7 +266,7 @@ class State:
         k_all, k_net = integrate.kinetic_energy(self.P, s, self.n_contacts)
         n = self.n
         return dict(
-            contacts=pairs,
+            contacts=n_overlaps,
             elastic_energy=energy / n,
             max_overlap=dmax,
             pressure=virial / (2.0 * self.L**2),

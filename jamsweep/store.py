@@ -160,19 +160,23 @@ class RunInfo:
     identity: dict | None  # the spec's identity (grid.RunSpec.identity); None in early files
 
 
+def _check_schema(attrs, path: Path) -> None:
+    version = attrs.get("schema_version")
+    if version is None:
+        raise StoreError(f"{path}: not a jamsweep run file (no schema_version)")
+    if int(version) > SCHEMA_VERSION:
+        raise StoreError(
+            f"{path}: schema {version} is newer than this jamsweep ({SCHEMA_VERSION}); "
+            "upgrade jamsweep"
+        )
+
+
 def read_info(path: Path) -> RunInfo:
     """Root attributes of a run file; StoreError (naming the file) if it is not a valid one."""
     try:
         with h5py.File(path, "r") as f:
             a = f.attrs
-            version = a.get("schema_version")
-            if version is None:
-                raise StoreError(f"{path}: not a jamsweep run file (no schema_version)")
-            if int(version) > SCHEMA_VERSION:
-                raise StoreError(
-                    f"{path}: schema {version} is newer than this jamsweep "
-                    f"({SCHEMA_VERSION}); upgrade jamsweep"
-                )
+            _check_schema(a, path)
             return RunInfo(
                 path=Path(path),
                 run_id=str(a["run_id"]),
@@ -213,11 +217,15 @@ TABLE_ATTRS = (
 def read_row(path: Path) -> dict:
     """One row of the tidy run table: root parameters, /final measures (prefixed final_) and
     /observables scalars. Reads attributes only."""
-    read_info(path)
-    with h5py.File(path, "r") as f:
-        row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
-        row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
-        row |= {k: _plain(v) for k, v in f["observables"].attrs.items() if not k.endswith(".units")}
+    try:
+        with h5py.File(path, "r") as f:  # one open per file: reduce reads thousands
+            _check_schema(f.attrs, path)
+            row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
+            row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
+            obs = f["observables"].attrs
+            row |= {k: _plain(v) for k, v in obs.items() if not k.endswith(".units")}
+    except (OSError, KeyError, ValueError) as err:
+        raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
     return row
 
 

@@ -153,18 +153,23 @@ def _campaign(tmp_path: Path) -> Path:
     return path
 
 
-def _start(cfg: Path) -> subprocess.Popen:
-    cmd = [
+def _run_cmd(cfg: Path, jobs: int) -> list[str]:
+    """`jamsweep run` with frequent restart points, as a subprocess command."""
+    return [
         sys.executable,
         "-m",
         "jamsweep.cli",
         "run",
         str(cfg),
         "-j",
-        "1",
+        str(jobs),
         "--checkpoint-every",
         "0.5s",
     ]
+
+
+def _start(cfg: Path) -> subprocess.Popen:
+    cmd = _run_cmd(cfg, 1)
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     return subprocess.Popen(
         cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
@@ -232,17 +237,7 @@ def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
             }
         )
     )
-    cmd = [
-        sys.executable,
-        "-m",
-        "jamsweep.cli",
-        "run",
-        str(cfg),
-        "-j",
-        "2",
-        "--checkpoint-every",
-        "0.5s",
-    ]
+    cmd = _run_cmd(cfg, 2)
     proc = subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
     )

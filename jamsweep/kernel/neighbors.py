@@ -184,6 +184,12 @@ def build_list(x, y, R, L, s_b, skin, nb_start, pairs, shift):
     cell_start = np.zeros(1, np.int64)
     if nc >= 3:
         _, cell_start = cell_order(x, y, L, nc)  # a stable sort of sorted data: identity
+    return _build_sorted(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
+
+
+@njit(cache=True)
+def _build_sorted(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift):
+    """build_list with the cell boundaries already known; grows the arrays when needed."""
     while True:
         if nc >= 3:
             k = build_cell_list(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
@@ -207,7 +213,7 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
     wrap_positions(x, y, L)
     nc = _cells_for(L, R, s_b, skin)
     if nc >= 3:
-        perm, _ = cell_order(x, y, L, nc)
+        perm, cell_start = cell_order(x, y, L, nc)
         tmp = np.empty(n, np.float64)
         permute(x, perm, tmp)
         permute(y, perm, tmp)
@@ -216,7 +222,10 @@ def rebuild(x, y, L, R, s_b, skin, xb, yb, particle_arrays, id_array, nb_start, 
             permute(particle_arrays[a], perm, tmp)
         itmp = np.empty(n, np.int64)
         permute(id_array, perm, itmp)
-    pairs, shift = build_list(x, y, R, L, s_b, skin, nb_start, pairs, shift)
+    else:
+        cell_start = np.zeros(1, np.int64)
+    # the permutation keeps each cell's count, so the sort's cell boundaries hold for sorted x
+    pairs, shift = _build_sorted(x, y, R, L, s_b, skin, nc, cell_start, nb_start, pairs, shift)
     xb[:] = x
     yb[:] = y
     return pairs, shift
