@@ -451,65 +451,76 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
 
 
 @app.command()
-def reduce(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:
+def reduce(
+    directory: Annotated[Path, typer.Argument(help="campaign output directory")],
+    recompute: Annotated[
+        bool,
+        typer.Option(help="recompute every observable from /final instead of reading /observables"),
+    ] = False,
+    gxi_fine_width: Annotated[
+        float | None,
+        typer.Option(help="with --recompute: fine g(xi) bin width below xi = 1 (default 2e-4)"),
+    ] = None,
+    gxi_fine_range: Annotated[
+        float | None, typer.Option(help="with --recompute: range of the fine bins below 1")
+    ] = None,
+    figures: Annotated[
+        bool, typer.Option(help="also draw DIR/figures/*.png from the tables (extra 'plot')")
+    ] = False,
+) -> None:
     """Collapse all runs into tables (DIR/tables) and fits: phi_c per sample and per rho, the
-    weighted-sum model, shared exponents and per-rho amplitudes. (P(f*) fits, figures: not yet.)"""
+    weighted-sum model, shared exponents and per-rho amplitudes, <delta>_G, the P(f*) fit and
+    the Eq. 16-21 coefficient scalings; print them beside the report's values."""
+    from rich.progress import track
+
     from jamsweep import reduce as red_mod
-    from jamsweep.fit import REPORT
+    from jamsweep.config import Observables
+    from jamsweep.observables import GxiBinning
     from jamsweep.store import StoreError
+    from jamsweep.summary import summary
+
+    binning = None
+    if recompute:
+        overrides = {
+            k: v
+            for k, v in (("gxi_fine_width", gxi_fine_width), ("gxi_fine_range", gxi_fine_range))
+            if v is not None
+        }
+        try:
+            binning = GxiBinning.from_config(Observables(**overrides))
+        except ValueError as err:
+            typer.echo(f"error: {err}", err=True)
+            raise typer.Exit(2) from None
+    elif gxi_fine_width is not None or gxi_fine_range is not None:
+        typer.echo("error: --gxi-fine-width/--gxi-fine-range need --recompute", err=True)
+        raise typer.Exit(2)
+    if figures:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            typer.echo("error: --figures needs matplotlib: pip install 'jamsweep[plot]'", err=True)
+            raise typer.Exit(2) from None
+
+    def progress(items, total, what):
+        return track(items, total=total, description=what, transient=True) if total > 50 else items
 
     try:
-        red = red_mod.reduce(directory)
+        red = red_mod.reduce(directory, binning, track=progress)
     except StoreError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
     out = red_mod.write_tables(directory, red)
-    c = red.fits["counts"]
-    typer.echo(
-        f"{c['complete']} complete runs, {c['failed']} failed, {c['unreadable']} unreadable "
-        f"-> {out}"
-    )
     for r in red.failed:
         typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
     for why in red.unreadable:
         typer.echo(f"  unreadable: {why}")
-    typer.echo(f"{'rho':>5} {'phi_c':>9} {'stderr':>8} {'samples':>7}   (method: z jump)")
-    for r in red.per_rho.itertuples():
-        typer.echo(f"{r.rho:5.3g} {r.phi_c:9.5f} {r.stderr:8.5f} {int(r.n_samples):7d}")
-    ws = red.fits["weighted_sum"]
-    if "w1" in ws:
-        typer.echo(
-            f"weighted sum (Eq. 8): w1 = {ws['w1']:.4f} +- {ws['w1_stderr']:.4f} "
-            f"(report {REPORT['w1']:.4f}), w2 = {ws['w2']:.4f} +- {ws['w2_stderr']:.4f} "
-            f"(report {REPORT['w2']:.4f})"
-        )
-    else:
-        typer.echo(f"weighted sum (Eq. 8): {ws['note']}")
-    exps = red.fits.get("exponents", {})
-    if exps:
-        typer.echo(
-            f"power laws over {red.fits['n_runs']} runs in the scaling window "
-            "(exponent: ours +- stderr, report):"
-        )
-        for name, e in exps.items():
-            typer.echo(f"  {name:>8} = {e['value']:.3f} +- {e['stderr']:.3f}   ({e['report']})")
-    for rho, d in red.fits.get("delta_g", {}).items():
-        typer.echo(
-            f"<delta>_G below phi_c, rho = {rho}: slope {d['slope']:.3f} +- "
-            f"{d['slope_stderr']:.3f} (report {d['report_slope']}), jump at phi_c "
-            f"{d['jump']:.4f}"
-        )
-    for rho, ff in red.fits.get("force_fit", {}).items():
-        if "A0" in ff:
-            typer.echo(
-                f"P(f*) fit (Eq. 15), rho = {rho}, {ff['n_forces']} forces: "
-                + ", ".join(
-                    f"{k} = {ff[k]['value']:.3f} +- {ff[k]['stderr']:.3f}"
-                    for k in ("A0", "A1", "a0", "a1", "a2")
-                )
-            )
-        else:
-            typer.echo(f"P(f*) fit (Eq. 15), rho = {rho}: {ff['note']}")
+    typer.echo(summary(red.fits))
+    typer.echo(f"tables: {out}")
+    if figures:
+        from jamsweep import plots
+
+        written = plots.draw_all(out, Path(directory) / "figures")
+        typer.echo(f"figures: {len(written)} in {Path(directory) / 'figures'}")
 
 
 if __name__ == "__main__":

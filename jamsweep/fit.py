@@ -164,16 +164,27 @@ def _shared_exponent_fit(log_x, log_y, groups):
     return coef[0], dict(zip(labels, coef[1:], strict=True))
 
 
-def power_laws(window: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
-    """Shared exponents and per-rho amplitudes of Eqs. 9-12, 14 by least squares in log-log,
-    with standard errors from a bootstrap over samples (rho, seed, N), resampled within rho."""
+def power_laws(
+    window: pd.DataFrame,
+    n_boot: int = 200,
+    seed: int = 0,
+    laws: dict = POWER_LAWS,
+    report: dict = REPORT_EXPONENTS,
+) -> dict:
+    """Shared exponents and per-rho amplitudes of Eqs. 9-12, 14 (or other `laws`: column ->
+    (exponent, amplitude, sign)) by least squares in log-log, with standard errors from a
+    bootstrap over samples (rho, seed, N), resampled within rho. Rows with a non-positive or
+    missing value of a column are left out of that column's fit; `n_points` says how many
+    were used."""
     rng = np.random.default_rng(seed)
     out: dict = {"exponents": {}, "amplitudes": {}, "n_runs": int(len(window))}
     keys = window[SAMPLE].drop_duplicates().reset_index(drop=True)
     by_rho = {rho: g.index.to_numpy() for rho, g in keys.groupby("rho")}
     sample_of = window.merge(keys.reset_index(), on=SAMPLE)["index"].to_numpy()
-    for obs, (ename, aname, sign) in POWER_LAWS.items():
-        ok = window[obs].to_numpy() > 0
+    for obs, (ename, aname, sign) in laws.items():
+        if obs not in window:
+            continue
+        ok = np.nan_to_num(window[obs].to_numpy(float), nan=0.0) > 0
         if ok.sum() < 3:
             continue
         x = np.log(window["delta_phi"].to_numpy()[ok])
@@ -195,7 +206,8 @@ def power_laws(window: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
         out["exponents"][ename] = {
             "value": float(sign * e),
             "stderr": se,
-            "report": REPORT_EXPONENTS[ename],
+            "report": report.get(ename),
+            "n_points": int(ok.sum()),
         }
         for r, v in logA.items():
             a = out["amplitudes"].setdefault(f"{r:g}", {})
@@ -231,43 +243,4 @@ def delta_g_below(runs: pd.DataFrame, far: float = 0.01) -> dict:
             "n_below": int(len(below)),
             "report_slope": 0.357,
         }
-    return out
-
-
-REPORT_FORCE_FIT = {"A0": 0.076, "A1": 0.74, "a0": 0.23, "a1": 0.11, "a2": 0.36}  # rho = 1.4
-
-
-def force_law(f, A0, A1, a0, a1, a2):
-    """Eq. 15: P(f*) = (A0 + A1 f*^a0) exp(-a1 f* - a2 f*^2)."""
-    return (A0 + A1 * np.power(f, a0)) * np.exp(-a1 * f - a2 * f * f)
-
-
-def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> dict:
-    """Fit Eq. 15 to the normalised histogram of pooled f* = f / <f> (least squares, Poisson
-    weights); parameters with standard errors from the covariance."""
-    from scipy.optimize import curve_fit
-
-    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
-    width = np.diff(edges)
-    density = counts / (len(scaled_forces) * width)
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    sigma = np.sqrt(np.maximum(counts, 1)) / (len(scaled_forces) * width)
-    p0 = list(REPORT_FORCE_FIT.values())
-    popt, pcov = curve_fit(
-        force_law,
-        mid,
-        density,
-        p0=p0,
-        sigma=sigma,
-        absolute_sigma=True,
-        bounds=(0, [10, 10, 5, 10, 10]),
-        maxfev=20000,
-    )
-    se = np.sqrt(np.diag(pcov))
-    out = {
-        k: {"value": float(v), "stderr": float(e)}
-        for k, v, e in zip(REPORT_FORCE_FIT, popt, se, strict=True)
-    }
-    out["n_forces"] = int(len(scaled_forces))
-    out["report_rho_1.4"] = REPORT_FORCE_FIT
     return out

@@ -61,10 +61,21 @@ class GxiBinning:
     fine_width: float = 2.0e-4
     coarse_width: float = 0.01
 
+    @classmethod
+    def from_config(cls, o) -> GxiBinning:
+        """From a config.Observables section."""
+        return cls(
+            xi_max=o.gxi_xi_max,
+            fine_range=o.gxi_fine_range,
+            fine_width=o.gxi_fine_width,
+            coarse_width=o.gxi_coarse_width,
+        )
+
     def edges(self) -> np.ndarray:
-        lo = 1.0 - self.fine_range
-        coarse_lo = np.arange(self.xi_min, lo, self.coarse_width)
-        fine = np.arange(lo, 1.0, self.fine_width)
+        # fine bins counted down from xi = 1, so the bins just below 1 all have fine_width
+        n_fine = int(np.ceil(self.fine_range / self.fine_width - 1e-9))
+        fine = 1.0 - self.fine_width * np.arange(n_fine, 0, -1)
+        coarse_lo = np.arange(self.xi_min, fine[0] - 0.5 * self.coarse_width, self.coarse_width)
         coarse_hi = np.arange(1.0, self.xi_max + 0.5 * self.coarse_width, self.coarse_width)
         return np.unique(np.round(np.concatenate([coarse_lo, fine, coarse_hi]), 12))
 
@@ -236,6 +247,29 @@ def gxi(
 def g_plus(edges: np.ndarray, g: np.ndarray) -> float:
     below = edges[1:] <= 1.0 + 1e-12
     return float(g[below].max()) if below.any() else float("nan")
+
+
+def g_plus_merged(edges: np.ndarray, g: np.ndarray, factor: int) -> float:
+    """g_plus with the fine bins below xi = 1 merged `factor` at a time, counted down from 1.
+
+    The ideal-gas count of a bin is a constant times its shell area pi (xi_hi^2 - xi_lo^2), so
+    a merged bin's g is the shell-weighted mean of its parts: exact, no recount needed. Only
+    whole groups of equal-width bins are used, so the result is that of a binning with width
+    factor * fine_width (the bin-width convergence check of PHYSICS.md section 6)."""
+    width = np.diff(edges)
+    below = np.flatnonzero(edges[1:] <= 1.0 + 1e-12)
+    if below.size == 0:
+        return float("nan")
+    last = start = below[-1]
+    while start > 0 and np.isclose(width[start - 1], width[last], rtol=1e-6):
+        start -= 1  # back along the run of equal (fine) bins that ends at xi = 1
+    fine = np.arange(start, last + 1)
+    n_groups = len(fine) // factor
+    if n_groups == 0:
+        return float("nan")
+    idx = fine[len(fine) - n_groups * factor :].reshape(n_groups, factor)
+    shell = edges[idx + 1] ** 2 - edges[idx] ** 2
+    return float(np.max(np.sum(g[idx] * shell, axis=1) / np.sum(shell, axis=1)))
 
 
 def force_distribution(forces: np.ndarray, bins: int = 60) -> dict:

@@ -1,24 +1,46 @@
-"""Campaign directory -> tidy tables -> fits: DIR/tables/runs.{csv,parquet}, DIR/tables/fits.json.
+"""Campaign directory -> tidy tables -> fits: DIR/tables/runs.{csv,parquet}, DIR/tables/fits.json
+and the small tables the figures are drawn from (jamsweep.figtables, jamsweep.plots).
 
 One row per complete run (spec fields, final measures, observables); failed and unreadable files
-are counted and listed, never silently dropped. The fits are in jamsweep.fit.
+are counted and listed, never silently dropped. With `binning` (reduce --recompute) every
+observable is computed afresh from /final instead of read from /observables. The fits are in
+jamsweep.fit and jamsweep.forcefit.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from jamsweep import fit
+from jamsweep import figtables, fit, forcefit, observables
 from jamsweep.files import write_text_atomic
-from jamsweep.store import RUNS, StoreError, read_forces, read_row, run_path
+from jamsweep.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 
 TABLES = "tables"
+# g_plus (PHYSICS.md section 6). Its stored value uses the run's fixed fine bins, which are too
+# wide once <delta> is small (the peak is unresolved, g_plus too low) and too narrow far above
+# phi_c (few contacts per bin: the maximum of noisy bins is biased high); both flatten the fitted
+# eta_plus. reduce therefore also computes g_plus at a bin width that is a fixed fraction of the
+# contacts' spread in xi, <delta> / s (s = r_i + r_j, mean (1 + 1/rho) / 2 for 50:50 pairs):
+# the same relative resolution, and so the same bias, at every delta_phi. The width is the
+# recorded fine width merged by a power of two; runs whose fine width is coarser than the target
+# are marked unresolved and left out of the eta_plus fit. GPLUS_RESOLUTIONS are the fractions
+# tried (the first is used), so the fit's dependence on the choice is shown, not assumed.
+GPLUS_RESOLUTIONS = (0.25, 0.125, 0.5)
+GPLUS_FACTORS = (1, 2, 4, 8)  # fixed merges of the fine bins, for the convergence table
+COLLAPSE_MAX_DELTA_PHI = 0.1  # report: P(f*) collapses for delta_phi < 1e-1
+
+Track = Callable[[Iterable, int, str], Iterable]
+
+
+def _no_track(items: Iterable, total: int, what: str) -> Iterable:
+    return items
 
 
 @dataclass
@@ -29,28 +51,96 @@ class Reduced:
     fits: dict
     failed: list[dict] = field(default_factory=list)
     unreadable: list[str] = field(default_factory=list)
+    figure_tables: dict[str, pd.DataFrame] = field(default_factory=dict)
 
 
-def collect(directory: Path) -> tuple[pd.DataFrame, list[dict], list[str]]:
-    """(complete runs, failed runs, unreadable files) of DIR/runs/*.h5."""
+class RunArrays:
+    """The per-run arrays (forces, g(xi)) of a campaign: read from each run file, or, when
+    recomputed, kept from the recomputation (memory: one copy of every run's forces)."""
+
+    def __init__(self, directory: Path):
+        self.directory = Path(directory)
+        self.recomputed: dict[str, dict] = {}
+
+    def __call__(self, run_id: str) -> dict:
+        if run_id in self.recomputed:
+            return self.recomputed[run_id]
+        return read_arrays(run_path(self.directory, run_id))
+
+    def final(self, run_id: str) -> dict:
+        return read_final(run_path(self.directory, run_id))
+
+
+def _g_plus_columns(arrays: dict, row: dict) -> dict:
+    """g_plus at fixed merges of the fine bins, and at the resolution-matched widths."""
+    out = {f"g_plus_w{k}": float("nan") for k in GPLUS_FACTORS}
+    for kappa in GPLUS_RESOLUTIONS:
+        out[f"g_plus_r{kappa:g}"] = float("nan")
+    out |= {"g_plus_bin": float("nan"), "g_plus_resolved": 0}
+    if "gxi/edges" not in arrays:
+        return out
+    e, g = arrays["gxi/edges"], arrays["gxi/values"]
+    out |= {f"g_plus_w{k}": observables.g_plus_merged(e, g, k) for k in GPLUS_FACTORS}
+    fine = float(np.diff(e)[np.flatnonzero(e[1:] <= 1.0 + 1e-12)[-1]])
+    spread = row.get("mean_overlap", 0.0) / (0.5 * (1.0 + 1.0 / row["rho"]))
+    for kappa in GPLUS_RESOLUTIONS:
+        target = kappa * spread
+        factor = 2 ** int(np.floor(np.log2(target / fine))) if target >= fine else 1
+        out[f"g_plus_r{kappa:g}"] = observables.g_plus_merged(e, g, factor)
+        if kappa == GPLUS_RESOLUTIONS[0]:
+            out["g_plus_bin"] = factor * fine
+            out["g_plus_resolved"] = int(target >= fine)
+    return out
+
+
+def collect(
+    directory: Path,
+    binning: observables.GxiBinning | None = None,
+    track: Track = _no_track,
+) -> tuple[pd.DataFrame, list[dict], list[str], RunArrays]:
+    """(complete runs, failed runs, unreadable files, their arrays) of DIR/runs/*.h5."""
     rows, failed, unreadable = [], [], []
-    for path in sorted((Path(directory) / RUNS).glob("*.h5")):
+    arrays = RunArrays(directory)
+    paths = sorted((Path(directory) / RUNS).glob("*.h5"))
+    verb = "recomputing observables" if binning else "reading runs"
+    for path in track(paths, len(paths), verb):
         try:
             row = read_row(path)
-        except StoreError as err:
-            unreadable.append(str(err))
+            if row.get("status") != "complete":
+                failed.append(row)
+                continue
+            if binning is not None:
+                st = read_final(path)
+                scalars, arr = observables.compute(
+                    st["positions"], st["diameters"], st["box_length"], st["k_n"], binning
+                )
+                row |= scalars
+                arrays.recomputed[row["run_id"]] = arr
+            else:
+                arr = read_arrays(path)
+        except (StoreError, OSError, KeyError) as err:
+            unreadable.append(str(err) if isinstance(err, StoreError) else f"{path}: {err}")
             continue
-        (rows if row.get("status") == "complete" else failed).append(row)
-    return pd.DataFrame(rows), failed, unreadable
+        rows.append(row | _g_plus_columns(arr, row))
+    return pd.DataFrame(rows), failed, unreadable, arrays
 
 
-def reduce(directory: Path) -> Reduced:
-    runs, failed, unreadable = collect(directory)
+def reduce(
+    directory: Path,
+    binning: observables.GxiBinning | None = None,
+    track: Track = _no_track,
+) -> Reduced:
+    runs, failed, unreadable, arrays = collect(directory, binning, track)
     if runs.empty or "jammed" not in runs:
         raise StoreError(f"{directory}: no complete runs with observables to reduce")
     samples = fit.phi_c_per_sample(runs)
     runs = fit.add_delta_phi(runs, samples)
     per_rho = fit.phi_c_per_rho(samples)
+    window = fit.scaling_window(runs)
+    resolved = window["g_plus_resolved"] == 1
+    matched = window.assign(g_plus=window[f"g_plus_r{GPLUS_RESOLUTIONS[0]:g}"].where(resolved))
+    coefficients = _force_coefficients(arrays, runs)
+    force_fits, pooled = _force_fits(arrays, runs)
     fits = {
         "phi_c": {
             f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
@@ -59,35 +149,112 @@ def reduce(directory: Path) -> Reduced:
         "phi_c_method": "z_jump: midpoint of the bracket between the highest unjammed and the "
         "lowest jammed phi of each sample; stderr = bracket / sqrt(12)",
         "weighted_sum": fit.weighted_sum(per_rho),
-        **fit.power_laws(fit.scaling_window(runs)),
+        **fit.power_laws(matched),
+        "g_plus_convergence": _g_plus_convergence(window),
         "delta_g": fit.delta_g_below(runs),
-        "force_fit": _force_fits(directory, runs),
+        "force_fit": force_fits,
+        "force_coefficients": _coefficient_scalings(coefficients, force_fits),
         "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
         "log-log least squares, exponent shared by all rho, amplitude per rho; "
-        "stderr from 200 bootstrap resamplings of samples within each rho",
+        "stderr from 200 bootstrap resamplings of samples within each rho; eta_plus from "
+        f"g_plus at bin width {GPLUS_RESOLUTIONS[0]:g} <delta>/s, resolved runs only",
+        "observables": "recomputed from /final" if binning else "as stored in /observables",
         "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
     }
-    return Reduced(runs, samples, per_rho, fits, failed, unreadable)
+    tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
+    return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)
 
 
-def _force_fits(directory: Path, runs: pd.DataFrame, max_delta_phi: float = 0.1) -> dict:
-    """Eq. 15 per rho over the collapsed runs (jammed, 0 < delta_phi < 0.1): f* = f / <f> of
-    each run, pooled."""
-    out = {}
-    sel = runs[
-        (runs["jammed"] == 1) & (runs["delta_phi"] > 0) & (runs["delta_phi"] < max_delta_phi)
+def _g_plus_convergence(window: pd.DataFrame) -> dict:
+    """eta_plus against the bin width: fixed merges of the recorded fine bins (every run), and
+    resolution-matched widths (resolved runs)."""
+
+    def eta(column, rows):
+        res = fit.power_laws(rows.assign(g_plus=rows[column]), laws=_ETA_ONLY)
+        return res["exponents"].get("eta_plus")
+
+    resolved = window[window["g_plus_resolved"] == 1]
+    fixed = {f"{k}x fine width": eta(f"g_plus_w{k}", window) for k in GPLUS_FACTORS}
+    matched = {f"{r:g} <delta>/s": eta(f"g_plus_r{r:g}", resolved) for r in GPLUS_RESOLUTIONS}
+    return {
+        "n_window": int(len(window)),
+        "n_resolved": int(len(resolved)),
+        "eta_plus_fixed_bins": {k: v for k, v in fixed.items() if v},
+        "eta_plus_matched_bins": {k: v for k, v in matched.items() if v},
+    }
+
+
+_ETA_ONLY = {"g_plus": fit.POWER_LAWS["g_plus"]}
+
+
+def _collapsed(runs: pd.DataFrame) -> pd.DataFrame:
+    """Jammed runs in the P(f*) collapse range 0 < delta_phi < 0.1."""
+    return runs[
+        (runs["jammed"] == 1)
+        & (runs["delta_phi"] > 0)
+        & (runs["delta_phi"] < COLLAPSE_MAX_DELTA_PHI)
     ]
-    for rho, g in sel.groupby("rho"):
+
+
+def _force_fits(arrays: RunArrays, runs: pd.DataFrame) -> tuple[dict, dict[str, np.ndarray]]:
+    """Eq. 15 per rho over the collapsed runs, f* = f / <f> of each run, pooled; and the
+    pooled f* per rho (for the figures)."""
+    out, pooled_by_rho = {}, {}
+    for rho, g in _collapsed(runs).groupby("rho"):
         pooled = []
         for run_id in g["run_id"]:
-            f = read_forces(run_path(directory, run_id))
+            f = arrays(run_id).get("forces", np.empty(0))
             if f.size:
                 pooled.append(f / f.mean())
-        if pooled:
-            try:
-                out[f"{rho:g}"] = fit.force_fit(np.concatenate(pooled)) | {"n_runs": len(pooled)}
-            except RuntimeError as err:  # curve_fit did not converge: say so, keep the rest
-                out[f"{rho:g}"] = {"note": f"fit failed: {err}"}
+        if not pooled:
+            continue
+        key = f"{rho:g}"
+        pooled_by_rho[key] = np.concatenate(pooled)
+        try:
+            out[key] = forcefit.force_fit(pooled_by_rho[key]) | {"n_runs": len(pooled)}
+        except RuntimeError as err:  # curve_fit did not converge: say so, keep the rest
+            out[key] = {"note": f"fit failed: {err}"}
+    return out, pooled_by_rho
+
+
+def _force_coefficients(arrays: RunArrays, runs: pd.DataFrame) -> pd.DataFrame:
+    """Eq. 16 per collapsed run: one row per run (NaN where its fit did not converge)."""
+    rows = []
+    for r in _collapsed(runs).itertuples():
+        coeffs = forcefit.unscaled_coefficients(arrays(r.run_id).get("forces", np.empty(0)))
+        nan = dict.fromkeys(("B0", "B1", "b0", "b1", "b2", "mean_force"), np.nan)
+        rows.append(
+            dict(
+                run_id=r.run_id,
+                rho=r.rho,
+                seed=r.seed,
+                n_particles=r.n_particles,
+                delta_phi=r.delta_phi,
+                **(coeffs or nan),
+            )
+        )
+    return pd.DataFrame(rows)
+
+
+def _coefficient_scalings(coefficients: pd.DataFrame, force_fits: dict) -> dict:
+    """Eqs. 17-21: power laws of B0, B1, b1, b2 in delta_phi (shared exponents, amplitudes per
+    rho) and b0 against the pooled a0 (Eq. 19)."""
+    if coefficients.empty:
+        return {"note": "no jammed runs with 0 < delta_phi < 0.1"}
+    ok = coefficients.dropna(subset=["B0"])
+    out = fit.power_laws(
+        ok, laws=forcefit.COEFFICIENT_LAWS, report=forcefit.REPORT_COEFFICIENT_EXPONENTS
+    )
+    out["n_fitted"], out["n_failed"] = int(len(ok)), int(len(coefficients) - len(ok))
+    out["b0"] = {}
+    for rho, g in ok.groupby("rho"):
+        key = f"{rho:g}"
+        a0 = force_fits.get(key, {}).get("a0", {}).get("value", float("nan"))
+        out["b0"][key] = {
+            "mean": float(g["b0"].mean()),
+            "stderr": float(g["b0"].std(ddof=1) / math.sqrt(len(g))) if len(g) > 1 else math.nan,
+            "pooled_a0": a0,
+        }
     return out
 
 
@@ -106,5 +273,8 @@ def write_tables(directory: Path, red: Reduced) -> Path:
     write_text_atomic(out / "runs.csv", red.runs.to_csv(index=False))
     red.runs.to_parquet(out / "runs.parquet", index=False)
     write_text_atomic(out / "samples.csv", red.samples.to_csv(index=False))
+    write_text_atomic(out / "phi_c.csv", red.per_rho.to_csv(index=False))
+    for name, table in red.figure_tables.items():
+        write_text_atomic(out / f"{name}.csv", table.to_csv(index=False))
     write_text_atomic(out / "fits.json", json.dumps(_clean(red.fits), indent=1))
     return out

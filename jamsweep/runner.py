@@ -231,14 +231,12 @@ def measure(res) -> tuple[dict, dict] | None:
         return None
     from jamsweep import observables
 
-    binning = observables.GxiBinning(
-        xi_max=o.gxi_xi_max,
-        fine_range=o.gxi_fine_range,
-        fine_width=o.gxi_fine_width,
-        coarse_width=o.gxi_coarse_width,
-    )
     return observables.compute(
-        res.final_positions, res.diameters, res.box_length, res.spec.k_n, binning
+        res.final_positions,
+        res.diameters,
+        res.box_length,
+        res.spec.k_n,
+        observables.GxiBinning.from_config(o),
     )
 
 

@@ -229,11 +229,30 @@ def read_row(path: Path) -> dict:
     return row
 
 
-def read_forces(path: Path) -> np.ndarray:
-    """/observables/forces of a run file (empty if the run stored none)."""
+def read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """The datasets under /observables (`forces`, `gxi/edges`, `gxi/values`; those stored)."""
+    out: dict[str, np.ndarray] = {}
     with h5py.File(path, "r") as f:
         g = f.get("observables")
-        return g["forces"][()] if g is not None and "forces" in g else np.empty(0)
+        if g is not None:
+            g.visititems(
+                lambda name, obj: out.__setitem__(name, obj[()])
+                if isinstance(obj, h5py.Dataset)
+                else None
+            )
+    return out
+
+
+def read_final(path: Path) -> dict:
+    """What the observables are computed from: /final positions and diameters, box_length and
+    k_n."""
+    with h5py.File(path, "r") as f:
+        return dict(
+            positions=f["final/positions"][()],
+            diameters=f["final/diameters"][()],
+            box_length=float(f.attrs["box_length"]),
+            k_n=float(f.attrs["k_n"]),
+        )
 
 
 def read_run(path: Path) -> dict:

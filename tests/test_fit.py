@@ -8,7 +8,7 @@ import pytest
 from conftest import write_campaign
 from typer.testing import CliRunner
 
-from jamsweep import fit
+from jamsweep import fit, forcefit
 from jamsweep.cli import app
 
 
@@ -137,9 +137,9 @@ def test_delta_g_slope_and_jump():
 def test_force_fit_recovers_the_planted_law():
     """Forces drawn from Eq. 15 with the report's rho = 1.4 parameters, by rejection sampling."""
     rng = np.random.default_rng(2)
-    truth = fit.REPORT_FORCE_FIT
+    truth = forcefit.REPORT_FORCE_FIT
     f = rng.random(2_000_000) * 6.0
-    keep = rng.random(f.size) * 1.0 < fit.force_law(f, *truth.values())
-    res = fit.force_fit(f[keep])
+    keep = rng.random(f.size) * 1.0 < forcefit.force_law(f, *truth.values())
+    res = forcefit.force_fit(f[keep])
     for k, v in truth.items():
         assert abs(res[k]["value"] - v) < 4 * res[k]["stderr"], (k, res[k], v)

@@ -1,0 +1,17 @@
+# A reduced reproduction of the report's campaign that runs in well under an hour on 2 cores:
+# N = 1024, four size ratios, five samples each, phi dense (step 0.0015) across the jamming
+# point and sparse far below and above it (for the <delta>_G slope and the Delta phi ~ 5e-2 end
+# of the power laws). Per-sample phi_c comes from the z jump, so its resolution is the 0.0015
+# spacing; see the README's reproduction table for what that costs in the exponents.
+name: laptop
+output: results/laptop
+system: {n_particles: 1024}
+grid:
+  rho: [1.2, 1.4, 1.8, 2.4]
+  phi: [0.800, 0.810, 0.820, 0.825, 0.830,
+        0.8350, 0.8365, 0.8380, 0.8395, 0.8410, 0.8425, 0.8440, 0.8455, 0.8470, 0.8485, 0.8500,
+        0.8515, 0.8530, 0.8545, 0.8560, 0.8575, 0.8590, 0.8605, 0.8620, 0.8635, 0.8650,
+        0.870, 0.875, 0.880, 0.890, 0.900]
+  seeds: [1, 2, 3, 4, 5]
+relax:
+  method: hybrid        # damped phase (fixes the basin) + FIRE; see docs/protocol.md
