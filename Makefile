@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/jamsweep plan configs/demo.yaml
 	$(BIN)/jamsweep run configs/demo.yaml
-	$(BIN)/jamsweep reduce results/demo
+	$(BIN)/jamsweep reduce results/demo --figures
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"

@@ -10,8 +10,10 @@ to that run's f* histogram mapped by
 (the residuals and Poisson weights scale by the same 1 / <f>), so that is how it is computed:
 the fit stays well conditioned whatever the force unit. With <f> = k_n <delta> ~ Delta phi^mu,
 Eqs. 17-21 follow: B0 ~ Dphi^-1, B1 ~ Dphi^-(a0 + 1), b0 = a0, b1 ~ Dphi^-1, b2 ~ Dphi^-2 (for
-mu = 1). reduce fits those exponents across runs (jamsweep.fit.power_laws), so a failure of the
-collapse shows up as exponents away from the prediction.
+mu = 1). reduce fits each run twice: with b0 free (to test Eq. 19) and with b0 held at the
+pooled a0 of its rho (for B0, B1, b1, b2, whose exponents it then fits across runs with
+jamsweep.fit.power_laws), so a failure of the collapse shows up as exponents away from the
+prediction.
 
 The five parameters are strongly correlated (A0 against A1 f*^a0 near f* = 0 especially), so
 besides the parameters `curve` compares the fitted P(f*) itself with the report's at a few f*.
@@ -45,7 +47,18 @@ def force_law(f, A0, A1, a0, a1, a2):
     return (A0 + A1 * np.power(f, a0)) * np.exp(-a1 * f - a2 * f * f)
 
 
-def _fit_scaled(scaled_forces: np.ndarray, bins: int, f_max: float, p0) -> tuple:
+# starting points of the fit: the parameters are nearly degenerate (A0 against A1 f*^a0 at small
+# f*), so a single start stays in whichever valley it begins in; the best of these is kept
+STARTS = tuple((A0, 0.7, a0, 0.3, 0.4) for A0 in (0.05, 0.4) for a0 in (0.25, 0.6, 1.2, 2.0)) + (
+    tuple(REPORT_FORCE_FIT.values()),
+)
+
+
+def _fit_scaled(
+    scaled_forces: np.ndarray, bins: int, f_max: float, a0: float | None = None
+) -> tuple:
+    """(popt, pcov) of Eq. 15 on the f* histogram, least chi^2 over STARTS; with `a0` given,
+    that exponent is held fixed (popt still has all five, pcov is that of the other four)."""
     from scipy.optimize import curve_fit
 
     counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
@@ -54,22 +67,42 @@ def _fit_scaled(scaled_forces: np.ndarray, bins: int, f_max: float, p0) -> tuple
     density = counts / (n * width)
     mid = 0.5 * (edges[1:] + edges[:-1])
     sigma = np.sqrt(np.maximum(counts, 1)) / (n * width)
-    return curve_fit(
-        force_law,
-        mid,
-        density,
-        p0=p0,
-        sigma=sigma,
-        absolute_sigma=True,
-        bounds=(0, [10, 10, 5, 10, 10]),
-        maxfev=20000,
-    )
+    free = [0, 1, 2, 3, 4] if a0 is None else [0, 1, 3, 4]
+    upper = np.array([10, 10, 5, 10, 10])[free]
+
+    def model(f, *p):
+        full = np.insert(np.asarray(p), 2, a0) if a0 is not None else p
+        return force_law(f, *full)
+
+    best, best_chi2, last_err = None, np.inf, None
+    for p0 in dict.fromkeys(tuple(np.asarray(s)[free]) for s in STARTS):
+        try:
+            popt, pcov = curve_fit(
+                model,
+                mid,
+                density,
+                p0=p0,
+                sigma=sigma,
+                absolute_sigma=True,
+                bounds=(0, upper),
+                maxfev=20000,
+            )
+        except RuntimeError as err:
+            last_err = err
+            continue
+        chi2 = float(np.sum(((model(mid, *popt) - density) / sigma) ** 2))
+        if chi2 < best_chi2:
+            full = np.insert(popt, 2, a0) if a0 is not None else popt
+            best, best_chi2 = (full, pcov), chi2
+    if best is None:
+        raise RuntimeError(f"Eq. 15 fit did not converge from any start: {last_err}")
+    return best
 
 
 def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> dict:
     """Eq. 15 on pooled f*: parameters with standard errors from the covariance, and the fitted
     curve beside the report's at CURVE_AT."""
-    popt, pcov = _fit_scaled(scaled_forces, bins, f_max, list(REPORT_FORCE_FIT.values()))
+    popt, pcov = _fit_scaled(scaled_forces, bins, f_max)
     se = np.sqrt(np.diag(pcov))
     out: dict = {
         k: {"value": float(v), "stderr": float(e)} for k, v, e in zip(PARAMS, popt, se, strict=True)
@@ -86,21 +119,24 @@ def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> 
     return out
 
 
-def unscaled_coefficients(forces: np.ndarray, p0=None, bins: int = 40) -> dict | None:
+def unscaled_coefficients(
+    forces: np.ndarray, a0: float | None = None, bins: int = 40
+) -> dict | None:
     """Eq. 16 for one run's forces: {B0, B1, b0, b1, b2, mean_force}, or None if the fit does
-    not converge (see the module docstring for why it goes through f*)."""
+    not converge (see the module docstring for why it goes through f*). With `a0`, b0 is held
+    at it (Eq. 19): B1's scale moves as <f>^-b0, so a free b0 scatters B1 by decades."""
     if forces.size < 5 * bins:
         return None
     mean_f = float(forces.mean())
     try:
-        popt, _ = _fit_scaled(forces / mean_f, bins, 4.0, p0 or list(REPORT_FORCE_FIT.values()))
+        popt, _ = _fit_scaled(forces / mean_f, bins, 4.0, a0)
     except (RuntimeError, ValueError):
         return None
-    A0, A1, a0, a1, a2 = popt
+    A0, A1, b0, a1, a2 = popt
     return dict(
         B0=A0 / mean_f,
-        B1=A1 / mean_f ** (1.0 + a0),
-        b0=a0,
+        B1=A1 / mean_f ** (1.0 + b0),
+        b0=b0,
         b1=a1 / mean_f,
         b2=a2 / mean_f**2,
         mean_force=mean_f,

@@ -250,7 +250,7 @@ def g_plus(edges: np.ndarray, g: np.ndarray) -> float:
 
 
 def g_plus_merged(edges: np.ndarray, g: np.ndarray, factor: int) -> float:
-    """g_plus with the fine bins below xi = 1 merged `factor` at a time, counted down from 1.
+    """g_plus over the fine bins below xi = 1 merged `factor` at a time, counted down from 1.
 
     The ideal-gas count of a bin is a constant times its shell area pi (xi_hi^2 - xi_lo^2), so
     a merged bin's g is the shell-weighted mean of its parts: exact, no recount needed. Only

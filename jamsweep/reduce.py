@@ -139,8 +139,8 @@ def reduce(
     window = fit.scaling_window(runs)
     resolved = window["g_plus_resolved"] == 1
     matched = window.assign(g_plus=window[f"g_plus_r{GPLUS_RESOLUTIONS[0]:g}"].where(resolved))
-    coefficients = _force_coefficients(arrays, runs)
     force_fits, pooled = _force_fits(arrays, runs)
+    coefficients = _force_coefficients(arrays, runs, force_fits)
     fits = {
         "phi_c": {
             f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
@@ -217,22 +217,19 @@ def _force_fits(arrays: RunArrays, runs: pd.DataFrame) -> tuple[dict, dict[str, 
     return out, pooled_by_rho
 
 
-def _force_coefficients(arrays: RunArrays, runs: pd.DataFrame) -> pd.DataFrame:
-    """Eq. 16 per collapsed run: one row per run (NaN where its fit did not converge)."""
+def _force_coefficients(arrays: RunArrays, runs: pd.DataFrame, force_fits: dict) -> pd.DataFrame:
+    """Eq. 16 per collapsed run, one row each (NaN where a fit did not converge): b0 from the
+    free fit; B0, B1, b1, b2 from the fit with b0 held at the pooled a0 of the run's rho."""
     rows = []
     for r in _collapsed(runs).itertuples():
-        coeffs = forcefit.unscaled_coefficients(arrays(r.run_id).get("forces", np.empty(0)))
-        nan = dict.fromkeys(("B0", "B1", "b0", "b1", "b2", "mean_force"), np.nan)
-        rows.append(
-            dict(
-                run_id=r.run_id,
-                rho=r.rho,
-                seed=r.seed,
-                n_particles=r.n_particles,
-                delta_phi=r.delta_phi,
-                **(coeffs or nan),
-            )
-        )
+        forces = arrays(r.run_id).get("forces", np.empty(0))
+        a0 = force_fits.get(f"{r.rho:g}", {}).get("a0", {}).get("value")
+        free = forcefit.unscaled_coefficients(forces) or {}
+        held = (forcefit.unscaled_coefficients(forces, a0=a0) if a0 is not None else None) or {}
+        row = dict(run_id=r.run_id, rho=r.rho, seed=r.seed, n_particles=r.n_particles)
+        row |= dict(delta_phi=r.delta_phi, b0=free.get("b0", np.nan))
+        row |= {k: held.get(k, np.nan) for k in ("B0", "B1", "b1", "b2", "mean_force")}
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -246,8 +243,9 @@ def _coefficient_scalings(coefficients: pd.DataFrame, force_fits: dict) -> dict:
         ok, laws=forcefit.COEFFICIENT_LAWS, report=forcefit.REPORT_COEFFICIENT_EXPONENTS
     )
     out["n_fitted"], out["n_failed"] = int(len(ok)), int(len(coefficients) - len(ok))
+    out["note"] = "B0, B1, b1, b2 with b0 held at the pooled a0 of each rho; b0 from free fits"
     out["b0"] = {}
-    for rho, g in ok.groupby("rho"):
+    for rho, g in coefficients.dropna(subset=["b0"]).groupby("rho"):
         key = f"{rho:g}"
         a0 = force_fits.get(key, {}).get("a0", {}).get("value", float("nan"))
         out["b0"][key] = {
