@@ -54,11 +54,13 @@ class Range(_Model):
         return [self.start + k * self.step for k in range(n)]
 
 
-FloatAxis = list[float] | Range
+# one range, or a list of values and ranges (e.g. sparse far from phi_c, dense near it)
+FloatAxis = list[float | Range] | Range
 
 
 def _axis_values(axis: FloatAxis) -> list[float]:
-    values = axis.values() if isinstance(axis, Range) else list(axis)
+    parts = [axis] if isinstance(axis, Range) else axis
+    values = [v for p in parts for v in (p.values() if isinstance(p, Range) else [p])]
     # Canonical floats: linspace round-off must not create new run ids (0.8250000000000001).
     return [float(f"{v:.12g}") for v in values]
 
@@ -97,7 +99,8 @@ class Grid(_Model):
             if not vals:
                 raise ValueError(f"grid.{name} is empty")
             if len(set(vals)) != len(vals):
-                raise ValueError(f"grid.{name} has repeated values: {vals}")
+                twice = sorted({v for v in vals if vals.count(v) > 1})
+                raise ValueError(f"grid.{name} has repeated values: {twice}")
         if bad := [r for r in rhos if not r >= 1.0]:
             raise ValueError(f"grid.rho must be >= 1 (sigma_L/sigma_S), got {bad}")
         if bad := [p for p in phis if not 0.0 < p < 1.0]:

@@ -116,8 +116,21 @@ def test_example_config_lists_every_key_with_its_default():
 
 
 def test_demo_and_campaign_configs_load():
-    for path in (ROOT / "configs").glob("*.yaml"):
-        assert expand_grid(load_config(path))
+    paths = [*(ROOT / "configs").glob("*.yaml"), *(ROOT / "campaigns").glob("*.yaml")]
+    assert len(paths) >= 4
+    for path in paths:
+        assert expand_grid(load_config(path)), path
+
+
+def test_an_axis_can_mix_values_and_ranges():
+    cfg = parse_config(
+        {"grid": {"phi": [0.80, {"start": 0.84, "stop": 0.85, "step": 0.005}, 0.9]}}
+    )
+    assert cfg.grid.phi_values() == [0.8, 0.84, 0.845, 0.85, 0.9]
+    with pytest.raises(ConfigError, match="repeated"):  # overlapping ranges
+        parse_config({"grid": {"phi": [0.8, {"start": 0.8, "stop": 0.81, "step": 0.01}]}})
+    with pytest.raises(ConfigError, match="grid.phi"):
+        parse_config({"grid": {"phi": [0.8, {"start": 0.9, "stop": 0.8, "step": 0.01}]}})
 
 
 def test_ranges():
