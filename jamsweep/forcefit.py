@@ -25,15 +25,17 @@ import numpy as np
 
 REPORT_FORCE_FIT = {"A0": 0.076, "A1": 0.74, "a0": 0.23, "a1": 0.11, "a2": 0.36}  # rho = 1.4
 PARAMS = tuple(REPORT_FORCE_FIT)
+AT_BOUND = 1e-8  # an Eq. 15 parameter below this sits on its lower bound 0
 CURVE_AT = (0.05, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)
 
 # Eqs. 17-21 as power laws in Delta phi for fit.power_laws: column -> (exponent, amplitude, sign)
 COEFFICIENT_LAWS = {
     "B0": ("B0", "A_B0", 1),
-    "B1": ("B1", "A_B1", 1),
+    "B1": ("B1", "A_B1", 1),  # Eq. 18's exponent -(1 + a0) depends on rho through a0
     "b1": ("b1", "A_b1", 1),
     "b2": ("b2", "A_b2", 1),
 }
+SHARED_COEFFICIENTS = ("B0", "b1", "b2")
 REPORT_COEFFICIENT_EXPONENTS = {
     "B0": -1.0,
     "B1": -(1.0 + REPORT_FORCE_FIT["a0"]),
@@ -55,9 +57,13 @@ STARTS = tuple((A0, 0.7, a0, 0.3, 0.4) for A0 in (0.05, 0.4) for a0 in (0.25, 0.
 
 
 def _fit_scaled(
-    scaled_forces: np.ndarray, bins: int, f_max: float, a0: float | None = None
+    scaled_forces: np.ndarray,
+    bins: int,
+    f_max: float,
+    a0: float | None = None,
+    starts=STARTS,
 ) -> tuple:
-    """(popt, pcov) of Eq. 15 on the f* histogram, least chi^2 over STARTS; with `a0` given,
+    """(popt, pcov) of Eq. 15 on the f* histogram, least chi^2 over `starts`; with `a0` given,
     that exponent is held fixed (popt still has all five, pcov is that of the other four)."""
     from scipy.optimize import curve_fit
 
@@ -75,7 +81,7 @@ def _fit_scaled(
         return force_law(f, *full)
 
     best, best_chi2, last_err = None, np.inf, None
-    for p0 in dict.fromkeys(tuple(np.asarray(s)[free]) for s in STARTS):
+    for p0 in dict.fromkeys(tuple(np.asarray(s, float)[free]) for s in starts):
         try:
             popt, pcov = curve_fit(
                 model,
@@ -120,19 +126,22 @@ def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> 
 
 
 def unscaled_coefficients(
-    forces: np.ndarray, a0: float | None = None, bins: int = 40
+    forces: np.ndarray, a0: float | None = None, start=None, bins: int = 40
 ) -> dict | None:
     """Eq. 16 for one run's forces: {B0, B1, b0, b1, b2, mean_force}, or None if the fit does
     not converge (see the module docstring for why it goes through f*). With `a0`, b0 is held
-    at it (Eq. 19): B1's scale moves as <f>^-b0, so a free b0 scatters B1 by decades."""
+    at it (Eq. 19): B1's scale moves as <f>^-b0, so a free b0 scatters B1 by decades. `start`
+    (five Eq. 15 parameters, e.g. the pooled fit of the run's rho) replaces the STARTS grid."""
     if forces.size < 5 * bins:
         return None
     mean_f = float(forces.mean())
     try:
-        popt, _ = _fit_scaled(forces / mean_f, bins, 4.0, a0)
+        starts = STARTS if start is None else (tuple(start),)
+        popt, _ = _fit_scaled(forces / mean_f, bins, 4.0, a0, starts)
     except (RuntimeError, ValueError):
         return None
-    A0, A1, b0, a1, a2 = popt
+    # a parameter pinned at its bound 0 was not measured (the degeneracy): NaN, not 0
+    A0, A1, b0, a1, a2 = np.where(popt > AT_BOUND, popt, np.nan)
     return dict(
         B0=A0 / mean_f,
         B1=A1 / mean_f ** (1.0 + b0),

@@ -260,10 +260,10 @@ def g_plus_merged(edges: np.ndarray, g: np.ndarray, factor: int) -> float:
     below = np.flatnonzero(edges[1:] <= 1.0 + 1e-12)
     if below.size == 0:
         return float("nan")
-    last = start = below[-1]
-    while start > 0 and np.isclose(width[start - 1], width[last], rtol=1e-6):
-        start -= 1  # back along the run of equal (fine) bins that ends at xi = 1
-    fine = np.arange(start, last + 1)
+    last = below[-1]
+    # the run of equal (fine) bins that ends at xi = 1
+    other = np.flatnonzero(~np.isclose(width[: last + 1], width[last], rtol=1e-6))
+    fine = np.arange(other[-1] + 1 if other.size else 0, last + 1)
     n_groups = len(fine) // factor
     if n_groups == 0:
         return float("nan")

@@ -378,8 +378,8 @@ def force_params(t: Tables, plt):
 
 @figure("fig16_force_coefficients")
 def force_coefficients(t: Tables, plt):
-    c = t["force_coefficients"].dropna(subset=["B0"]) if not t["force_coefficients"].empty else None
-    if c is None or c.empty:
+    c = t["force_coefficients"]
+    if c.empty:
         return None
     fc = t.fits.get("force_coefficients", {})
     colors = _rho_colors(c["rho"], plt)
@@ -394,6 +394,9 @@ def force_coefficients(t: Tables, plt):
                 x = np.geomspace(pos["delta_phi"].min(), pos["delta_phi"].max(), 20)
                 ax.loglog(x, a["value"] * x ** e["value"], "-", color=colors[rho], lw=0.8)
         want = forcefit.REPORT_COEFFICIENT_EXPONENTS[ename]
+        if col == "B1":
+            ax.set(xlabel="Δφ", title="B1 (exponent per ρ: see the summary)")
+            continue
         ax.set(
             xlabel="Δφ",
             title=f"{col}: {e['value']:.2f} ± {e['stderr']:.2f} (report {want:.2f})" if e else col,

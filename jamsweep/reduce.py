@@ -223,9 +223,12 @@ def _force_coefficients(arrays: RunArrays, runs: pd.DataFrame, force_fits: dict)
     rows = []
     for r in _collapsed(runs).itertuples():
         forces = arrays(r.run_id).get("forces", np.empty(0))
-        a0 = force_fits.get(f"{r.rho:g}", {}).get("a0", {}).get("value")
-        free = forcefit.unscaled_coefficients(forces) or {}
-        held = (forcefit.unscaled_coefficients(forces, a0=a0) if a0 is not None else None) or {}
+        pooled = force_fits.get(f"{r.rho:g}", {})
+        start = [pooled[k]["value"] for k in forcefit.PARAMS] if "A0" in pooled else None
+        free = forcefit.unscaled_coefficients(forces, start=start) or {}
+        held = {}
+        if start is not None:
+            held = forcefit.unscaled_coefficients(forces, a0=start[2], start=start) or {}
         row = dict(run_id=r.run_id, rho=r.rho, seed=r.seed, n_particles=r.n_particles)
         row |= dict(delta_phi=r.delta_phi, b0=free.get("b0", np.nan))
         row |= {k: held.get(k, np.nan) for k in ("B0", "B1", "b1", "b2", "mean_force")}
@@ -238,16 +241,24 @@ def _coefficient_scalings(coefficients: pd.DataFrame, force_fits: dict) -> dict:
     rho) and b0 against the pooled a0 (Eq. 19)."""
     if coefficients.empty:
         return {"note": "no jammed runs with 0 < delta_phi < 0.1"}
-    ok = coefficients.dropna(subset=["B0"])
-    out = fit.power_laws(
-        ok, laws=forcefit.COEFFICIENT_LAWS, report=forcefit.REPORT_COEFFICIENT_EXPONENTS
-    )
+    ok = coefficients.dropna(subset=["b2"])  # the fit converged (NaN elsewhere: at a bound)
+    laws = {k: forcefit.COEFFICIENT_LAWS[k] for k in forcefit.SHARED_COEFFICIENTS}
+    out = fit.power_laws(ok, laws=laws, report=forcefit.REPORT_COEFFICIENT_EXPONENTS)
     out["n_fitted"], out["n_failed"] = int(len(ok)), int(len(coefficients) - len(ok))
-    out["note"] = "B0, B1, b1, b2 with b0 held at the pooled a0 of each rho; b0 from free fits"
-    out["b0"] = {}
+    out["note"] = (
+        "B0, B1, b1, b2 with b0 held at the pooled a0 of each rho; b0 from free fits; B1's "
+        "exponent per rho (Eq. 18: -(1 + a0) depends on rho); b1 > 0 only counted, so where "
+        "the pooled a1 is consistent with 0 its exponent has nothing to measure"
+    )
+    out["B1"], out["b0"] = {}, {}
     for rho, g in coefficients.dropna(subset=["b0"]).groupby("rho"):
         key = f"{rho:g}"
         a0 = force_fits.get(key, {}).get("a0", {}).get("value", float("nan"))
+        b1 = fit.power_laws(g.dropna(subset=["B1"]), laws={"B1": forcefit.COEFFICIENT_LAWS["B1"]})[
+            "exponents"
+        ].get("B1")
+        if b1:
+            out["B1"][key] = b1 | {"predicted": -(1.0 + a0), "report": None}
         out["b0"][key] = {
             "mean": float(g["b0"].mean()),
             "stderr": float(g["b0"].std(ddof=1) / math.sqrt(len(g))) if len(g) > 1 else math.nan,

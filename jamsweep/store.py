@@ -236,9 +236,9 @@ def read_arrays(path: Path) -> dict[str, np.ndarray]:
         g = f.get("observables")
         if g is not None:
             g.visititems(
-                lambda name, obj: out.__setitem__(name, obj[()])
-                if isinstance(obj, h5py.Dataset)
-                else None
+                lambda name, obj: (
+                    out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None
+                )
             )
     return out
 

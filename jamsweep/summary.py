@@ -85,12 +85,23 @@ def force_rows(fits: dict) -> list[list[str]]:
                 [f"P(f* = {f_star}) from the fit, ρ = {near}", _pm(c["ours"]), _pm(c["report"])]
             )
     fc = fits.get("force_coefficients", {})
+    # b1 = a1 / <f> has no scale to measure where the pooled a1 is consistent with zero
+    a1_zero = [r for r, d in ff.items() if "a1" in d and d["a1"]["value"] < 2 * d["a1"]["stderr"]]
     for key, e in fc.get("exponents", {}).items():
+        caveat = f" (a1 ≈ 0 at ρ = {', '.join(a1_zero)})" if key == "b1" and a1_zero else ""
         rows.append(
             [
-                f"{key} ∝ Δφ^x (Eq. 16-21), x over {e['n_points']} runs",
+                f"{key} ∝ Δφ^x (Eq. 16-21), {e['n_points']} runs{caveat}",
                 _pm(e["value"], e["stderr"]),
                 f"{e['report']:.2f}",
+            ]
+        )
+    for rho, e in fc.get("B1", {}).items():
+        rows.append(
+            [
+                f"B1 ∝ Δφ^x (Eq. 18), ρ = {rho}, {e['n_points']} runs",
+                _pm(e["value"], e["stderr"]),
+                f"-(1 + a0) = {e['predicted']:.2f}",
             ]
         )
     for rho, d in fc.get("b0", {}).items():
