@@ -18,7 +18,9 @@ def _pm(value, stderr=None, digits=3) -> str:
 
 def _pm_sig(value, stderr) -> str:
     """value ± stderr with the value rounded to the stderr's second significant digit."""
-    if not (math.isfinite(value) and math.isfinite(stderr) and stderr > 0):
+    if value is None or stderr is None or not (math.isfinite(value) and math.isfinite(stderr)):
+        return _pm(value)
+    if stderr <= 0:
         return _pm(value)
     digits = max(0, 1 - int(math.floor(math.log10(stderr))))
     return f"{value:.{digits}f} ± {stderr:.{digits}f}"
