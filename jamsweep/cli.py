@@ -158,6 +158,67 @@ def _echo_runs(rows: list[dict]) -> None:
         )
 
 
+def _execute_all(
+    todo: list[tuple],
+    out: Path,
+    label: str,
+    jobs: int,
+    every: float = 600.0,
+    deadline: float | None = None,
+    force: bool = False,
+    backend: str = "loky",
+    scheduler: str | None = None,
+) -> list[dict]:
+    """Run (spec, config_yaml) pairs into out/runs in parallel with a progress bar (or one line
+    per run when stderr is not a terminal); returns runner.execute's rows."""
+    from joblib import Parallel, delayed
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
+    from jamsweep.runner import execute
+
+    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(todo))
+    os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
+    _warm_numba_cache()
+    rows: list[dict] = []
+    columns = (
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
+        TimeRemainingColumn(),
+    )
+    with (
+        _stop_on_signals(),
+        _backend(backend, scheduler) as dask_jobs,
+        Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
+    ):
+        task = bar.add_task(label, total=len(todo), failed=0)
+        results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
+            delayed(execute)(spec, out, text, every, deadline, force) for spec, text in todo
+        )
+        for row in results:
+            rows.append(row)
+            n_failed = sum(r["status"] == "failed" for r in rows)
+            bar.update(task, advance=1, failed=n_failed)
+            if not sys.stderr.isatty():
+                resumed = (
+                    "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
+                )
+                typer.echo(
+                    f"[{len(rows)}/{len(todo)}] {row['run_id']} rho={row['rho']} "
+                    f"phi={row['phi']} seed={row['seed']}: {row['stop_reason']} "
+                    f"({row['wall_seconds']:.1f} s{resumed})",
+                    err=True,
+                )
+    return rows
+
+
 @app.command()
 def run(
     config: ConfigArg,
@@ -191,17 +252,8 @@ def run(
 
     Complete runs (read from their files) are skipped unless --force; failed ones unless
     --rerun-failed."""
-    from joblib import Parallel, delayed
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeRemainingColumn,
-    )
-
     from jamsweep import runner
-    from jamsweep.runner import CAMPAIGN_FILE, execute, parse_duration, plan_runs
+    from jamsweep.runner import CAMPAIGN_FILE, parse_duration, plan_runs
     from jamsweep.store import StoreError
 
     if backend not in ("loky", "dask") or (backend == "dask") != (scheduler is not None):
@@ -243,41 +295,18 @@ def run(
         typer.echo(f"  redoing {spec.run_id}: {why}", err=True)
     if not work.todo:
         return
-    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work.todo))
-    os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
-    _warm_numba_cache()
     deadline = None if budget is None else time.time() + budget  # counted from here
-    rows: list[dict] = []
-    columns = (
-        "[progress.description]{task.description}",
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[failed]} failed"),
-        TimeRemainingColumn(),
+    rows = _execute_all(
+        [(spec, config_yaml) for spec in work.todo],
+        out,
+        cfg.name,
+        jobs,
+        every=every,
+        deadline=deadline,
+        force=force,
+        backend=backend,
+        scheduler=scheduler,
     )
-    with (
-        _stop_on_signals(),
-        _backend(backend, scheduler) as dask_jobs,
-        Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
-    ):
-        task = bar.add_task(cfg.name, total=len(work.todo), failed=0)
-        results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
-            delayed(execute)(s, out, config_yaml, every, deadline, force) for s in work.todo
-        )
-        for row in results:
-            rows.append(row)
-            n_failed = sum(r["status"] == "failed" for r in rows)
-            bar.update(task, advance=1, failed=n_failed)
-            if not sys.stderr.isatty():
-                resumed = (
-                    "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
-                )
-                typer.echo(
-                    f"[{len(rows)}/{len(work.todo)}] {row['run_id']} rho={row['rho']} "
-                    f"phi={row['phi']} seed={row['seed']}: {row['stop_reason']} "
-                    f"({row['wall_seconds']:.1f} s{resumed})",
-                    err=True,
-                )
     rows.sort(key=lambda r: (r["rho"], r["seed"], r["phi"]))
     _echo_runs(rows)
     counts = Counter(r["status"] for r in rows)
