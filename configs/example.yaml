@@ -24,6 +24,7 @@ relax:
   method: damped                # damped (the report's protocol) | fire | hybrid
   ke_threshold: 1.0e-10         # damped: stop when K_p is below this, m_u l_u^2 / t_u^2
   ke_measure: network           # K_p over particles in contact (free rattlers ignored) | all
+  ke_relative: 0.0              # damped: also stop when K_p < this * U_p (per particle); 0: off
   max_time: 500.0               # cap on damped relaxation, t_u; hitting it is the stop reason
   damped_time: 16.0             # hybrid: length of the damped phase before FIRE, t_u
   force_tolerance: 1.0e-10      # fire/hybrid: stop when max|F_i| < this x mean contact force

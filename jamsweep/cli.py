@@ -552,5 +552,74 @@ def reduce(
         typer.echo(f"figures: {len(written)} in {Path(directory) / 'figures'}")
 
 
+bench_app = typer.Typer(help="Benchmarks that measure jamsweep itself.", no_args_is_help=True)
+app.add_typer(bench_app, name="bench")
+
+
+@bench_app.command("accuracy")
+def bench_accuracy(
+    out: Annotated[Path, typer.Option(help="where the bench's runs and tables go")] = Path(
+        "results/bench-accuracy"
+    ),
+    sizes: Annotated[list[int], typer.Option("--size", help="N (repeat)")] = [1024],  # noqa: B006
+    rhos: Annotated[list[float], typer.Option("--rho", help="size ratio (repeat)")] = [1.4, 2.4],  # noqa: B006
+    seeds: Annotated[list[int], typer.Option("--seed", help="sample seed (repeat)")] = [1, 2, 3],  # noqa: B006
+    delta_phi: Annotated[
+        list[float] | None,
+        typer.Option("--delta-phi", help="phi - nominal phi_c of the scenes (repeat)"),
+    ] = None,
+    only: Annotated[
+        list[str] | None,
+        typer.Option("--variant", help="run only these variants (and the references)"),
+    ] = None,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", help="worker processes (0 = all)")] = 0,
+) -> None:
+    """Run time against error: every variant of the numerics on fixed scenes, against the
+    references, beside the sample-to-sample spread (jamsweep/accuracy.py). Resumable: runs are
+    ordinary run files in OUT/runs. Writes OUT/accuracy-scenes.csv, accuracy.md, accuracy.png."""
+    from jamsweep import accuracy
+    from jamsweep.runner import plan_runs
+
+    known = {v.name for v in accuracy.VARIANTS}
+    if only and (bad := [v for v in only if v not in known]):
+        typer.echo(f"error: unknown variant(s) {bad}; known: {sorted(known)}", err=True)
+        raise typer.Exit(2)
+    try:
+        items = accuracy.entries(
+            out, tuple(sizes), tuple(rhos), tuple(seeds), tuple(delta_phi or accuracy.DELTA_PHI)
+        )
+    except ConfigError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    if only:
+        items = [e for e in items if e.variant.group == "reference" or e.variant.name in only]
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    unique = {e.spec.run_id: e for e in items}
+    work = plan_runs([e.spec for e in unique.values()], out)
+    typer.echo(
+        f"accuracy bench: {len(items)} (variant, scene) pairs, {len(unique)} distinct runs, "
+        f"{len(work.todo)} to run -> {out / 'runs'}"
+    )
+    if work.todo:
+        rows = _execute_all(
+            [(s, unique[s.run_id].config_yaml) for s in work.todo], out, "accuracy", jobs
+        )
+        if bad := [r for r in rows if r["status"] not in ("complete", "failed")]:
+            typer.echo(f"{len(bad)} runs did not finish (e.g. {bad[0]['status']}); run again")
+            raise typer.Exit(1)
+    scenes = accuracy.scene_table(out, items)
+    summary = accuracy.summary_table(scenes)
+    write_text_atomic(out / "accuracy-scenes.csv", scenes.to_csv(index=False))
+    write_text_atomic(out / "accuracy-summary.csv", summary.to_csv(index=False))
+    table = accuracy.markdown(summary)
+    write_text_atomic(out / "accuracy.md", table + "\n")
+    typer.echo(table)
+    try:
+        accuracy.plot(summary, out / "accuracy.png")
+        typer.echo(f"plot: {out / 'accuracy.png'}")
+    except ImportError:
+        typer.echo("no plot: matplotlib missing (pip install 'jamsweep[plot]')", err=True)
+
+
 if __name__ == "__main__":
     app()

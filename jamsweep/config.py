@@ -141,6 +141,11 @@ class Relax(_Model):
         default="network",
         description="K_p over all particles (report) or those in contact (free rattlers ignored)",
     )
+    ke_relative: float = Field(
+        default=0.0,
+        ge=0,
+        description="damped: also stop when K_p < this * U_p (elastic energy per particle); 0: off",
+    )
     max_time: float = Field(default=500.0, gt=0, description="relaxation cap, t_u")
     damped_time: float = Field(default=16.0, ge=0, description="hybrid: damped phase, t_u")
     force_tolerance: float = Field(

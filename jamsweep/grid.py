@@ -55,6 +55,8 @@ class RunSpec(BaseModel):
         )
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
+        if r.method == "damped" and r.ke_relative > 0:  # off: not in the id (ids unchanged)
+            used.add("ke_relative")
         if r.early_stop_unjammed:
             used |= {"unjammed_energy"} | (_DAMPED_UNJAMMED if r.method != "fire" else set())
         ident["relax"] = {k: v for k, v in ident["relax"].items() if k in used}

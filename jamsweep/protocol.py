@@ -495,7 +495,7 @@ class Scene:
                 k = m["kinetic_energy"]
                 if r.ke_measure == "network" and m["contacts"] >= st.n:
                     k = m["kinetic_energy_network"]  # free rattlers never lose their energy
-                if k < r.ke_threshold:
+                if k < r.ke_threshold or k < r.ke_relative * m["elastic_energy"]:
                     return KE_THRESHOLD, m
             if self.step - start < max_steps:
                 self._report("relax", (self.step - start) / max_steps, st)

@@ -207,3 +207,16 @@ def test_unjammed_watch():
     assert not w.unjammed(0.0, 0.1, 0.5) and not w.unjammed(0.9, 0.1, 0.5)
     assert not w.unjammed(1.0, 1.0, 0.5) and not w.unjammed(1.5, 0.1, 0.5)
     assert w.unjammed(2.5, 0.1, 0.5)
+
+
+def test_energy_relative_threshold_stops_damped_relaxation_when_k_is_a_fraction_of_u():
+    relax = {"method": "damped", "ke_threshold": 1e-30, "max_time": 400.0}
+    base = make_spec(grid={"phi": [0.9]}, relax=relax)
+    rel = make_spec(grid={"phi": [0.9]}, relax=relax | {"ke_relative": 1e-4})
+    assert rel.run_id != base.run_id
+    assert make_spec(relax={"ke_relative": 0.0}).run_id == make_spec().run_id  # off: same id
+    res = run_scene(rel)
+    assert res.stop_reason == "ke_threshold"
+    k, u = res.final["kinetic_energy_network"], res.final["elastic_energy"]
+    assert 0 < k < 1e-4 * u
+    assert run_scene(base).stop_reason == "max_time"  # 1e-30 alone is never reached
