@@ -218,15 +218,8 @@ def gxi(
     r = 0.5 * diam
     edges = binning.edges()
     r_query = binning.xi_max * 2.0 * r.max()
-    if r_query >= 0.5 * L:
-        raise ValueError(f"box too small for g(xi) up to xi = {binning.xi_max} (L = {L:.3g})")
-    tree = cKDTree(pos, boxsize=L)
-    pairs = tree.query_pairs(r_query, output_type="ndarray")
-    a, b = pairs[:, 0], pairs[:, 1]
-    dvec = pos[a] - pos[b]
-    dvec -= L * np.round(dvec / L)
-    s = r[a] + r[b]
-    xi = np.hypot(*dvec.T) / s
+    a, b, dist = _pair_distances(pos, L, r_query)
+    xi = dist / (r[a] + r[b])
     counts = np.zeros(len(edges) - 1)
     ideal = np.zeros(len(edges) - 1)
     shell = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2)  # integral of 2 pi xi dxi over each bin
@@ -242,6 +235,27 @@ def gxi(
             s_ab = 0.5 * (sizes[ta] + sizes[tb])
             ideal += n_ab * shell * s_ab**2 / L**2
     return edges, counts / ideal
+
+
+def _pair_distances(pos: np.ndarray, L: float, r_max: float):
+    """(i, j, |x_ij|) of every pair i < j and every periodic image of j within r_max.
+
+    A kd-tree with minimum images where r_max < L/2; in smaller boxes (N of a few tens) every
+    image explicitly, so that g(xi) is defined at any N. A particle's own images are not pairs."""
+    if r_max < 0.5 * L:
+        tree = cKDTree(pos, boxsize=L)
+        pairs = tree.query_pairs(r_max, output_type="ndarray")
+        a, b = pairs[:, 0], pairs[:, 1]
+        dvec = pos[a] - pos[b]
+        dvec -= L * np.round(dvec / L)
+        return a, b, np.hypot(*dvec.T)
+    k = int(np.ceil(r_max / L)) + 1
+    a, b = np.triu_indices(len(pos), 1)
+    shifts = L * np.array([(x, y) for x in range(-k, k + 1) for y in range(-k, k + 1)], float)
+    dvec = (pos[a] - pos[b])[:, None, :] - shifts[None, :, :]
+    dist = np.hypot(dvec[..., 0], dvec[..., 1])
+    pair, _ = np.nonzero(dist < r_max)
+    return a[pair], b[pair], dist[dist < r_max]
 
 
 def g_plus(edges: np.ndarray, g: np.ndarray) -> float:
@@ -295,10 +309,7 @@ def compute(
     forces = scalars.pop("forces")
     scalars |= delaunay_measures(positions, diameters, L)
     arrays: dict = {"forces": forces}
-    try:
-        edges, g = gxi(positions, diameters, L, binning)
-        arrays["gxi/edges"], arrays["gxi/values"] = edges, g
-        scalars["g_plus"] = g_plus(edges, g)
-    except ValueError:  # tiny box: g(xi) undefined at this range
-        scalars["g_plus"] = float("nan")
+    edges, g = gxi(positions, diameters, L, binning)
+    arrays["gxi/edges"], arrays["gxi/values"] = edges, g
+    scalars["g_plus"] = g_plus(edges, g)
     return scalars, arrays

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import random_disks
 from scipy.spatial import Delaunay
 
 from jamsweep import observables as obs
@@ -146,3 +147,31 @@ def test_jammed_packing_from_the_kernel():
     fd = obs.force_distribution(arrays["forces"])
     widths = np.diff(fd["pfs_edges"])
     assert np.sum(fd["pfs"] * widths) == pytest.approx(1.0)
+
+
+def test_explicit_images_equal_the_kdtree_pairs():
+    """The small-box path (every image) finds the kd-tree's minimum-image pairs where both
+    apply, and pairs across several images beyond L/2."""
+    pos, diam, L = random_disks(40, 0.8, 1.4, seed=9)
+    a, b, d = obs._pair_distances(pos, L, 0.45 * L)
+    k = int(np.ceil(0.45)) + 1
+    shifts = L * np.array([(x, y) for x in range(-k, k + 1) for y in range(-k, k + 1)])
+    i, j = np.triu_indices(40, 1)
+    dv = (pos[i] - pos[j])[:, None, :] - shifts[None]
+    brute = np.sort(np.hypot(dv[..., 0], dv[..., 1])[np.hypot(dv[..., 0], dv[..., 1]) < 0.45 * L])
+    np.testing.assert_allclose(np.sort(d), brute, rtol=1e-12)
+    _, _, d2 = obs._pair_distances(pos[:2], L, 2.2 * L)  # one pair, many images
+    k = int(np.ceil(2.2)) + 1
+    lattice = L * np.array([(x, y) for x in range(-k, k + 1) for y in range(-k, k + 1)])
+    images = np.hypot(*(pos[0] - pos[1] - lattice).T)
+    np.testing.assert_allclose(np.sort(d2), np.sort(images[images < 2.2 * L]), rtol=1e-12)
+    assert len(d2) > 9
+
+
+@pytest.mark.parametrize("n", [2, 4, 8, 16])
+def test_observables_are_finite_in_tiny_boxes(n):
+    pos, diam, L = random_disks(n, 0.9, 1.4, seed=n)
+    scalars, arrays = obs.compute(pos, diam, L, 1e4)
+    bad = {k: v for k, v in scalars.items() if not np.isfinite(v)}
+    assert not bad, bad
+    assert np.all(np.isfinite(arrays["gxi/values"]))
