@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint clean clean-cache
+.PHONY: demo test test-slow stress bench lint clean clean-cache
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -20,10 +20,13 @@ demo: $(STAMP)
 	$(BIN)/jamsweep reduce results/demo --figures
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow and not stress"
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow  # hybrid vs long damped runs near phi_c, ~2 min
+
+stress: $(STAMP)
+	$(BIN)/python -m pytest -m stress tests/stress  # wide fuzzing, dt sweep, long undamped runs, N = 131072
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/kernel.py

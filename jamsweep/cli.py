@@ -621,5 +621,34 @@ def bench_accuracy(
         typer.echo("no plot: matplotlib missing (pip install 'jamsweep[plot]')", err=True)
 
 
+@bench_app.command("stability")
+def bench_stability(
+    out: Annotated[Path, typer.Option(help="where the runs and the table go")] = Path(
+        "results/bench-stability"
+    ),
+    size: Annotated[int, typer.Option(help="N")] = 256,
+    phi: Annotated[float, typer.Option(help="target phi (dense: large overlaps)")] = 0.9,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", help="worker processes (0 = all)")] = 0,
+) -> None:
+    """Time step against stability: rho x dt_fraction up to 1/2, each run completed (every
+    stored number finite) or stopped by the failure detector. Writes OUT/stability.md."""
+    from jamsweep import stability
+    from jamsweep.runner import plan_runs
+
+    specs = stability.specs(n=size, phi=phi)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    work = plan_runs(specs, out, rerun_failed=False)
+    if work.todo:
+        _execute_all([(s, "") for s in work.todo], out, "stability", jobs)
+    rows = stability.table(out, specs)
+    text = stability.markdown(rows)
+    write_text_atomic(out / "stability.md", text + "\n")
+    typer.echo(text)
+    bad = rows[~rows["finite"] | ((rows["status"] == "failed") & rows["has_observables"])]
+    if len(bad):
+        typer.echo(f"error: {len(bad)} runs stored non-finite numbers or failed with results")
+        raise typer.Exit(1)
+
+
 if __name__ == "__main__":
     app()

@@ -549,7 +549,7 @@ class Scene:
         # the same residual from the stored positions, which carry eps * L of round-off
         st.compute_forces(1.0, spec.k_n, 0.0)
         f_res = float(np.sqrt(np.max(st.P[FX] ** 2 + st.P[FY] ** 2)))
-        m["residual_force"] = f_res / mean_f if mean_f > 0 else math.nan
+        m["residual_force"] = f_res / mean_f if mean_f > 0 else 0.0  # no contacts: no force
         reason = {fire.FIRE_CONVERGED: FORCE_TOLERANCE, fire.FIRE_UNJAMMED: UNJAMMED}.get(
             status, FIRE_MAX_STEPS
         )

@@ -31,16 +31,17 @@ def energy(st: State, k_n: float) -> float:
     return (stats["kinetic_energy"] + stats["elastic_energy"]) * st.n
 
 
-def energy_error(dt_fraction: float, t_total: float = 2.0) -> float:
+def energy_error(dt_fraction: float, t_total: float = 2.0, n: int = 64) -> float:
     """Max |E(t) - E(0)| / E(0), undamped, at h = dt_fraction * t_c, from a jammed packing
-    (N = 64, phi = 0.9, FIRE-relaxed) given random velocities: contacts open and close, but
+    (N = n, phi = 0.9, FIRE-relaxed) given random velocities: contacts open and close, but
     the packing stays jammed."""
     k_n, rho = 1e4, 1.4
-    res = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "fire"}))
+    spec = make_spec(system={"n_particles": n}, grid={"phi": [0.9]}, relax={"method": "fire"})
+    res = run_scene(spec)
     assert res.stop_reason == "force_tolerance"
     rng = np.random.default_rng(4)
     st = State.from_arrays(
-        res.final_positions, res.diameters, res.box_length, rng.normal(0, 0.2, (64, 2))
+        res.final_positions, res.diameters, res.box_length, rng.normal(0, 0.2, (n, 2))
     )
     st.compute_forces(1.0, k_n, 0.0)
     h = units.time_step(k_n, 0.0, rho, dt_fraction)
