@@ -46,6 +46,9 @@ class RunSpec(BaseModel):
     series_interval: float = 0.5
     snapshot_interval: float = 0.0
     observables: Observables = Observables()
+    # shared growth (jamsweep.shared): the run branches off one growth path to this phi, run in
+    # that phi's box; None is the report's protocol (one growth per target phi)
+    shared_phi_end: float | None = None
 
     def identity(self) -> dict:
         """The parameters that define the result: everything except recording options and the
@@ -53,6 +56,8 @@ class RunSpec(BaseModel):
         ident = self.model_dump(
             mode="json", exclude={"series_interval", "snapshot_interval", "observables"}
         )
+        if self.shared_phi_end is None:  # the report's protocol: ids as before the option
+            del ident["shared_phi_end"]
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
         if r.method == "damped" and r.ke_relative > 0:  # off: not in the id (ids unchanged)

@@ -315,13 +315,18 @@ class SceneResult:
     restitutions: dict[str, float]  # e per pair type, Eq. 6
 
 
+def final_diameters(spec: RunSpec) -> np.ndarray:
+    """sigma_i(t_0): the first N/2 ids are large (1), the rest small (1/rho)."""
+    return np.where(np.arange(spec.n_particles) < spec.n_particles // 2, 1.0, 1.0 / spec.rho)
+
+
 def initial_configuration(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
     """Initial positions (N, 2) and final diameters (N,) of a spec, from its sample's seed.
 
     Types: the first N/2 ids are large (sigma = 1), the rest small (sigma = 1/rho). Positions are
     drawn in units of L so that one sample gives the same random numbers at every target phi."""
     n, L = spec.n_particles, spec.box_length
-    diam = np.where(np.arange(n) < n // 2, 1.0, 1.0 / spec.rho)
+    diam = final_diameters(spec)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(spec.sample_entropy)))
     if spec.init == "random":
         return rng.random((n, 2)) * L, diam
@@ -350,8 +355,17 @@ def initial_configuration(spec: RunSpec) -> tuple[np.ndarray, np.ndarray]:
 class Scene:
     """Runs one spec. `run()` returns a SceneResult; it never raises for a numerical failure."""
 
-    def __init__(self, spec: RunSpec, progress: Callable[[str, float], None] | None = None):
+    def __init__(
+        self,
+        spec: RunSpec,
+        progress: Callable[[str, float], None] | None = None,
+        start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    ):
+        """`start` = (initial positions, positions, velocities) at the end of a growth done
+        elsewhere (a shared-growth branch, jamsweep.shared), in this spec's units: the scene
+        then only relaxes."""
         self.spec = spec
+        self.start = start
         self.progress = progress
         self.h = spec.h
         self.n_growth = spec.n_growth_steps
@@ -394,6 +408,19 @@ class Scene:
         s0 = self.scale(0)
         st = State.from_arrays(pos, diam, spec.box_length, skin=spec.integration.skin, s=s0)
         st.compute_forces(s0, spec.k_n, spec.eta_n)
+        return st
+
+    def _start_state(self) -> State:
+        """The state handed over by a shared growth path: growth is over (step = n_growth)."""
+        spec = self.spec
+        initial, pos, vel = self.start
+        self.diameters = final_diameters(spec)
+        self.initial_positions = initial
+        st = State.from_arrays(pos, self.diameters, spec.box_length, vel, spec.integration.skin)
+        st.compute_forces(1.0, spec.k_n, spec.eta_n)
+        self.step = self.n_growth
+        self.growth_positions, self.growth_velocities = st.positions(), st.velocities()
+        self.phase = "fire" if spec.relax.method == "fire" else "damped"
         return st
 
     def scale(self, step: int) -> float:
@@ -582,7 +609,7 @@ class Scene:
         final: dict = {}
         try:
             resumed = self.checkpointer.resume(self) if self.checkpointer is not None else None
-            st = resumed or self._make_state()
+            st = resumed or (self._start_state() if self.start is not None else self._make_state())
             if self.phase == "growth":
                 self._grow(st)
                 self.growth_positions, self.growth_velocities = st.positions(), st.velocities()
