@@ -162,9 +162,9 @@ def _read(directory: Path, spec: RunSpec) -> dict | None:
     row = read_row(path)
     if row.get("status") != "complete":
         return row
-    from jamsweep.reduce import _g_plus_columns
+    from jamsweep.reduce import g_plus_columns
 
-    row |= _g_plus_columns(read_arrays(path), row)
+    row |= g_plus_columns(read_arrays(path), row)
     row["g_plus"] = row["g_plus_r0.25"]  # resolution-matched (docs/reduce.md)
     return row
 

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from jamsweep import figtables, fit, forcefit, observables
-from jamsweep.files import write_text_atomic
+from jamsweep.files import atomic_path, write_text_atomic
 from jamsweep.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 
 TABLES = "tables"
@@ -71,7 +71,7 @@ class RunArrays:
         return read_final(run_path(self.directory, run_id))
 
 
-def _g_plus_columns(arrays: dict, row: dict) -> dict:
+def g_plus_columns(arrays: dict, row: dict) -> dict:
     """g_plus at fixed merges of the fine bins, and at the resolution-matched widths."""
     out = {f"g_plus_w{k}": float("nan") for k in GPLUS_FACTORS}
     for kappa in GPLUS_RESOLUTIONS:
@@ -121,7 +121,7 @@ def collect(
         except (StoreError, OSError, KeyError) as err:
             unreadable.append(str(err) if isinstance(err, StoreError) else f"{path}: {err}")
             continue
-        rows.append(row | _g_plus_columns(arr, row))
+        rows.append(row | g_plus_columns(arr, row))
     return pd.DataFrame(rows), failed, unreadable, arrays
 
 
@@ -280,7 +280,8 @@ def write_tables(directory: Path, red: Reduced) -> Path:
     out = Path(directory) / TABLES
     out.mkdir(exist_ok=True)
     write_text_atomic(out / "runs.csv", red.runs.to_csv(index=False))
-    red.runs.to_parquet(out / "runs.parquet", index=False)
+    with atomic_path(out / "runs.parquet") as tmp:
+        red.runs.to_parquet(tmp, index=False)
     write_text_atomic(out / "samples.csv", red.samples.to_csv(index=False))
     write_text_atomic(out / "phi_c.csv", red.per_rho.to_csv(index=False))
     for name, table in red.figure_tables.items():
