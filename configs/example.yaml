@@ -21,7 +21,7 @@ integration:
   check_interval: 100           # steps between stop-criterion and failure checks
   max_overlap_fraction: 0.5     # numerical failure if an overlap exceeds this x sigma_S(t)
 relax:
-  method: damped                # damped (the report's protocol) | fire | hybrid
+  method: hybrid                # hybrid (damped phase + FIRE; docs/accuracy.md) | damped (the report's) | fire
   ke_threshold: 1.0e-10         # damped: stop when K_p is below this, m_u l_u^2 / t_u^2
   ke_measure: network           # K_p over particles in contact (free rattlers ignored) | all
   ke_relative: 0.0              # damped: also stop when K_p < this * U_p (per particle); 0: off

@@ -35,7 +35,10 @@ from jamsweep.store import read_arrays, read_final, read_row, run_path
 LAPTOP_W = (0.1061, 0.9645)  # README: weighted-sum fit of campaigns/laptop.yaml
 DELTA_PHI = (-1e-2, 1e-3, 3e-3, 1e-2, 5e-2)
 BASE = {"relax": {"method": "hybrid"}}  # the settings under test: the demo's and laptop's
-SAME_BASIN_RMS = 1e-4  # l_u: FIRE-converged copies of one minimum agree far better than this
+# l_u: two FIRE-converged copies of one minimum agree to ~1e-9; a different minimum is 1e-4 to
+# 1e-2 away. An unconverged state (damped to a K_p threshold) sits ~1e-4 from its minimum, so
+# it counts as "same minimum" only once converged; its median RMS is shown beside.
+SAME_MINIMUM_RMS = 1e-6
 
 
 def nominal_phi_c(rho: float) -> float:
@@ -245,10 +248,11 @@ def phi_c_by_pressure(scenes: pd.DataFrame, max_delta_phi: float = 1e-2) -> pd.D
 
 
 def summary_table(scenes: pd.DataFrame) -> pd.DataFrame:
-    """One row per variant: median cost, median errors, basin agreement, phi_c shift; and the
-    sample-to-sample spread of the reference as the first row."""
+    """One row per variant: median cost, median errors (and the largest p error), basin
+    agreement, phi_c shift against the variant's own reference; the sample-to-sample spread
+    of the reference as the first row."""
     pc = phi_c_by_pressure(scenes)
-    ref_pc = pc[pc["variant"] == "reference"].set_index(["rho", "n_particles", "seed"])["phi_c_p"]
+    by_sample = pc.set_index(["variant", "rho", "n_particles", "seed"])["phi_c_p"]
     rows = [_spread_row(scenes, pc)]
     for name, g in scenes.groupby("variant", sort=False):
         jam = g[g["jammed"] == 1]
@@ -265,12 +269,17 @@ def summary_table(scenes: pd.DataFrame) -> pd.DataFrame:
         for k in ERRORS:
             col = f"{k}_err"
             row[col] = float(jam[col].median()) if col in jam and jam[col].notna().any() else np.nan
+        if "pressure_err" in jam and jam["pressure_err"].notna().any():
+            row["pressure_err_max"] = float(jam["pressure_err"].max())
         if "rms_displacement" in g and g["rms_displacement"].notna().any():
             rms = g["rms_displacement"].dropna()
-            row["same_basin"] = f"{int((rms < SAME_BASIN_RMS).sum())}/{len(rms)}"
+            row["same_basin"] = f"{int((rms < SAME_MINIMUM_RMS).sum())}/{len(rms)}"
+            row["rms_median"] = float(rms.median())
             row["shared_contacts"] = float(g["shared_contacts"].median())
-        mine = pc[pc["variant"] == name].set_index(["rho", "n_particles", "seed"])["phi_c_p"]
-        shift = (mine - ref_pc).dropna()
+        ref_name = g["reference"].iloc[0] or name  # a reference against itself: no shift
+        mine = by_sample.xs(name, level="variant") if name in by_sample.index else None
+        ref = by_sample.xs(ref_name, level="variant") if ref_name in by_sample.index else None
+        shift = (mine - ref).dropna() if mine is not None and ref is not None else pd.Series()
         row["phi_c_shift"] = float(shift.mean()) if len(shift) else np.nan
         row["phi_c_shift_abs"] = float(shift.abs().median()) if len(shift) else np.nan
         rows.append(row)
@@ -297,11 +306,13 @@ COLUMNS = [
     ("p_steps", "particle-steps", "{:.3g}"),
     ("z_err", "|Δz|", "{:.2g}"),
     ("pressure_err", "p rel", "{:.2g}"),
+    ("pressure_err_max", "p rel max", "{:.2g}"),
     ("mean_overlap_err", "⟨δ⟩ rel", "{:.2g}"),
     ("max_overlap_err", "δ_m rel", "{:.2g}"),
     ("g_plus_err", "g_+ rel", "{:.2g}"),
     ("phi_c_shift_abs", "|φ_c shift|", "{:.2g}"),
-    ("same_basin", "same basin", "{}"),
+    ("same_basin", "same minimum", "{}"),
+    ("rms_median", "RMS Δx", "{:.1e}"),
     ("jammed_agrees", "verdict", "{}"),
     ("failed", "failed", "{:.0f}"),
 ]

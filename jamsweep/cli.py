@@ -543,6 +543,15 @@ def reduce(
         typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
     for why in red.unreadable:
         typer.echo(f"  unreadable: {why}")
+    warnings = red.fits["warnings"]
+    for w in warnings[:10]:
+        typer.echo(f"warning: {w}", err=True)
+    if len(warnings) > 10:
+        typer.echo(f"warning: ... and {len(warnings) - 10} more samples like these", err=True)
+    if warnings:
+        typer.echo(
+            "warning: runs of different protocols share samples; reduce them apart", err=True
+        )
     typer.echo(summary(red.fits))
     typer.echo(f"tables: {out}")
     if figures:

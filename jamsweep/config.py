@@ -133,7 +133,9 @@ class Integration(_Model):
 
 
 class Relax(_Model):
-    method: Literal["damped", "fire", "hybrid"] = "damped"
+    method: Literal["damped", "fire", "hybrid"] = (
+        "hybrid"  # docs/accuracy.md: 12x cheaper than damped, closer to converged
+    )
     ke_threshold: float = Field(
         default=1.0e-10, gt=0, description="stop when K_p below, m_u l_u^2/t_u^2"
     )

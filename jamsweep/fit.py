@@ -33,6 +33,22 @@ def phi_1(rho):
 PHI_2 = math.pi / 4
 
 
+# what makes two runs of one sample different protocols (other than phi)
+PROTOCOL = ("relax_method", "dt", "growth_rate", "k_n", "eta_n", "initial_fraction", "init")
+
+
+def mixed_protocols(runs: pd.DataFrame) -> list[str]:
+    """Samples whose runs differ in a protocol parameter: their phi_c and delta_phi mix
+    protocols (e.g. runs of an edited config left in the same output directory)."""
+    cols = [c for c in PROTOCOL if c in runs]
+    out = []
+    for key, g in runs.groupby(SAMPLE):
+        if varied := [c for c in cols if g[c].nunique() > 1]:
+            rho, seed, n = key
+            out.append(f"sample rho={rho:g} seed={seed} N={n}: runs differ in {', '.join(varied)}")
+    return out
+
+
 def phi_c_per_sample(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per sample: phi_c, its bracket (phi_lo, phi_hi) and standard error.
 

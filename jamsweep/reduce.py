@@ -160,6 +160,7 @@ def reduce(
         f"g_plus at bin width {GPLUS_RESOLUTIONS[0]:g} <delta>/s, resolved runs only",
         "observables": "recomputed from /final" if binning else "as stored in /observables",
         "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
+        "warnings": fit.mixed_protocols(runs),
     }
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
     return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)

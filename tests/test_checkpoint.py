@@ -87,7 +87,12 @@ class StopWhenWatching(Checkpointer):
 
 
 def test_damped_resume_keeps_the_unjammed_watch(tmp_path):
-    relax = {"unjammed_ke": 1.0, "unjammed_min_time": 0.5, "unjammed_window": 1.0}
+    relax = {
+        "method": "damped",
+        "unjammed_ke": 1.0,
+        "unjammed_min_time": 0.5,
+        "unjammed_window": 1.0,
+    }
     spec = make_spec(grid={"phi": [0.8]}, relax=relax)
     ref = run_scene(spec)
     assert ref.stop_reason == "unjammed"
@@ -101,7 +106,7 @@ def test_damped_resume_keeps_the_unjammed_watch(tmp_path):
 
 
 def test_foreign_or_broken_checkpoint_is_ignored(tmp_path):
-    spec = make_spec(relax={"max_time": 1.0})
+    spec = make_spec(relax={"method": "damped", "max_time": 1.0})
     path = tmp_path / "cp.npz"
     path.write_bytes(b"garbage")
     assert_same(finish(spec, path, expect_resume=False), run_scene(spec))
@@ -118,7 +123,7 @@ def test_foreign_or_broken_checkpoint_is_ignored(tmp_path):
     scene.checkpointer = StopAfter(path, "growth", 50)
     with pytest.raises(Interrupted):
         scene.run()
-    other = make_spec(relax={"max_time": 1.0}, record={"series_interval": 2.0})
+    other = make_spec(relax={"method": "damped", "max_time": 1.0}, record={"series_interval": 2.0})
     assert other.run_id == spec.run_id
     finish(other, path, expect_resume=False)
 
@@ -132,7 +137,7 @@ def test_failed_checkpoint_write_does_not_fail_the_run(tmp_path, monkeypatch):
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(ckpt.np, "savez", full)
-    spec = make_spec(relax={"max_time": 1.0})
+    spec = make_spec(relax={"method": "damped", "max_time": 1.0})
     scene = Scene(spec)
     scene.checkpointer = Checkpointer(tmp_path / "cp.npz", every=0.0)
     res = scene.run()
@@ -146,7 +151,7 @@ def _campaign(tmp_path: Path) -> Path:
         "output": str(tmp_path / "out"),
         "system": {"n_particles": 512},
         "grid": {"phi": [0.86], "seeds": [1]},
-        "relax": {"max_time": 60.0, "ke_threshold": 1e-30},
+        "relax": {"method": "damped", "max_time": 60.0, "ke_threshold": 1e-30},
     }
     path = tmp_path / "kill.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -233,7 +238,7 @@ def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
                 "output": str(tmp_path / "out"),
                 "system": {"n_particles": 512},
                 "grid": {"phi": [0.86, 0.87, 0.88], "seeds": [1]},
-                "relax": {"max_time": 80.0, "ke_threshold": 1e-30},
+                "relax": {"method": "damped", "max_time": 80.0, "ke_threshold": 1e-30},
             }
         )
     )
@@ -262,7 +267,7 @@ def test_snapshots_survive_a_resume_and_reach_the_file(tmp_path):
     from jamsweep.runner import execute
     from jamsweep.store import read_run
 
-    spec = make_spec(relax={"max_time": 4.0}, record={"snapshot_interval": 2.0})
+    spec = make_spec(relax={"method": "damped", "max_time": 4.0}, record={"snapshot_interval": 2.0})
     ref = run_scene(spec)
     assert len(ref.snapshots) >= 5
     path = checkpoint_path(tmp_path, spec.run_id)

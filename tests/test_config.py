@@ -123,9 +123,7 @@ def test_demo_and_campaign_configs_load():
 
 
 def test_an_axis_can_mix_values_and_ranges():
-    cfg = parse_config(
-        {"grid": {"phi": [0.80, {"start": 0.84, "stop": 0.85, "step": 0.005}, 0.9]}}
-    )
+    cfg = parse_config({"grid": {"phi": [0.80, {"start": 0.84, "stop": 0.85, "step": 0.005}, 0.9]}})
     assert cfg.grid.phi_values() == [0.8, 0.84, 0.845, 0.85, 0.9]
     with pytest.raises(ConfigError, match="repeated"):  # overlapping ranges
         parse_config({"grid": {"phi": [0.8, {"start": 0.8, "stop": 0.81, "step": 0.01}]}})
@@ -185,7 +183,8 @@ def test_run_id_is_pinned():
     assert spec.run_id == PINNED_DEFAULT_ID
 
 
-PINNED_DEFAULT_ID = "bbcf3c6727c7075d"
+# changed once, on purpose: relax.method default damped -> hybrid (docs/accuracy.md)
+PINNED_DEFAULT_ID = "344c2fd87adb9757"
 
 
 def test_plan_prints_grid(tmp_path):

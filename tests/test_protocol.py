@@ -11,7 +11,7 @@ from jamsweep.protocol import Scene, final_phi, run_scene
 def test_growth_lands_exactly_on_target():
     """The growth scale reaches exactly 1 at n_growth = ceil(t_0 / h), the series' phi reaches the
     target, and the kernel's contacts at the end of growth are those of the final radii."""
-    spec = make_spec(grid={"phi": [0.84]}, relax={"max_time": 1.0})
+    spec = make_spec(grid={"phi": [0.84]}, relax={"method": "damped", "max_time": 1.0})
     scene = Scene(spec)
     assert scene.scale(scene.n_growth) == 1.0 > scene.scale(scene.n_growth - 1)
     t0 = units.growth_time(0.04, 0.7)
@@ -40,8 +40,12 @@ def test_bitwise_reproducible_from_seed():
 
 def test_chunking_does_not_change_the_trajectory():
     """Checks between chunks are read-only: cutting the run differently gives the same bits."""
-    a = run_scene(make_spec(integration={"check_interval": 100}, relax={"max_time": 0.5}))
-    b = run_scene(make_spec(integration={"check_interval": 37}, relax={"max_time": 0.5}))
+    a = run_scene(
+        make_spec(integration={"check_interval": 100}, relax={"method": "damped", "max_time": 0.5})
+    )
+    b = run_scene(
+        make_spec(integration={"check_interval": 37}, relax={"method": "damped", "max_time": 0.5})
+    )
     assert np.array_equal(a.growth_positions, b.growth_positions)
     assert np.array_equal(a.growth_velocities, b.growth_velocities)
 
@@ -60,7 +64,9 @@ def test_sample_shares_random_numbers_across_phi():
 
 
 def test_random_init_is_not_mistaken_for_an_instability():
-    res = run_scene(make_spec(growth={"init": "random"}, relax={"max_time": 5.0}))
+    res = run_scene(
+        make_spec(growth={"init": "random"}, relax={"method": "damped", "max_time": 5.0})
+    )
     assert res.status == "complete", res.message
 
 
@@ -78,7 +84,7 @@ def test_dilute_packing_is_classified_unjammed(method):
 
 
 def test_dense_packing_is_not_classified_unjammed():
-    res = run_scene(make_spec(grid={"phi": [0.9]}, relax={"max_time": 30.0}))
+    res = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "damped", "max_time": 30.0}))
     assert res.stop_reason in ("ke_threshold", "max_time")
     assert res.final["contacts"] > 64
 
@@ -108,7 +114,10 @@ def test_fire_step_cap_is_a_stop_reason():
 def test_hybrid_lands_in_the_long_damped_runs_basin():
     """PHYSICS.md section 5: a damped phase, then FIRE, gives the state of the long damped run."""
     long = run_scene(
-        make_spec(grid={"phi": [0.9]}, relax={"max_time": 400.0, "ke_threshold": 1e-14})
+        make_spec(
+            grid={"phi": [0.9]},
+            relax={"method": "damped", "max_time": 400.0, "ke_threshold": 1e-14},
+        )
     )
     assert long.stop_reason == "ke_threshold"
     hyb = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "hybrid"}))
@@ -129,7 +138,7 @@ def test_hybrid_matches_long_damped_near_phi_c(seed):
         make_spec(
             system={"n_particles": 256},
             grid=grid,
-            relax={"max_time": 3000.0, "ke_threshold": 1e-13},
+            relax={"method": "damped", "max_time": 3000.0, "ke_threshold": 1e-13},
         )
     )
     hyb = run_scene(make_spec(system={"n_particles": 256}, grid=grid, relax={"method": "hybrid"}))
@@ -169,7 +178,7 @@ def test_damped_stops_on_kinetic_threshold(measure):
         make_spec(
             system={"n_particles": 32},
             grid={"phi": [0.9]},
-            relax={"ke_threshold": 1e-8, "ke_measure": measure},
+            relax={"method": "damped", "ke_threshold": 1e-8, "ke_measure": measure},
         )
     )
     assert res.stop_reason == "ke_threshold"
@@ -214,7 +223,9 @@ def test_energy_relative_threshold_stops_damped_relaxation_when_k_is_a_fraction_
     base = make_spec(grid={"phi": [0.9]}, relax=relax)
     rel = make_spec(grid={"phi": [0.9]}, relax=relax | {"ke_relative": 1e-4})
     assert rel.run_id != base.run_id
-    assert make_spec(relax={"ke_relative": 0.0}).run_id == make_spec().run_id  # off: same id
+    damped = {"method": "damped"}
+    off = make_spec(relax=damped | {"ke_relative": 0.0})
+    assert off.run_id == make_spec(relax=damped).run_id  # off: not in the id
     res = run_scene(rel)
     assert res.stop_reason == "ke_threshold"
     k, u = res.final["kinetic_energy_network"], res.final["elastic_energy"]

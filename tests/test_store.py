@@ -221,7 +221,9 @@ def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
     with pytest.raises(OSError):
         write_run(tmp_path, result)
     assert not list((tmp_path / "runs").iterdir())
-    row = execute(make_spec(system={"n_particles": 16}, relax={"max_time": 0.5}), tmp_path)
+    row = execute(
+        make_spec(system={"n_particles": 16}, relax={"method": "damped", "max_time": 0.5}), tmp_path
+    )
     assert row["status"] == "write error" and "No space" in row["message"]
     assert not list((tmp_path / "runs").glob("*.h5*"))
 

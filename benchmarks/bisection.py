@@ -1,7 +1,7 @@
 """Per-sample phi_c by bisection on the shared growth path: wall time per sample on one core.
 
-    python benchmarks/bisect.py                       # N = 1024, rho = 1.4, seeds 1-5
-    python benchmarks/bisect.py --n 1024 --seeds 1 2 3 --resolution 1e-4
+    python benchmarks/bisection.py                       # N = 1024, rho = 1.4, seeds 1-5
+    python benchmarks/bisection.py --n 1024 --seeds 1 2 3 --resolution 1e-4
 
 The bracket is the nominal phi_c of the laptop campaign +- 0.005 (jamsweep.accuracy), phi_end
 its top. Relax settings compared: the default hybrid (16 t_u damped, FIRE to 1e-10) and a
