@@ -587,7 +587,7 @@ def bisect(
     phis = cfg.grid.phi_values()
     lo = min(phis) if lo is None else lo
     hi = max(phis) if hi is None else hi
-    if not (0 < lo < hi < 1) or resolution <= 0 or (phi_end is not None and phi_end < hi):
+    if not (0 < lo < hi < 1) or resolution <= 0 or (phi_end is not None and not hi <= phi_end < 1):
         typer.echo("error: need 0 < lo < hi <= phi_end < 1 and resolution > 0", err=True)
         raise typer.Exit(2)
     samples = {(s.rho, s.seed): s for s in expand_grid(cfg)}

@@ -42,8 +42,8 @@ class SharedPath:
     """The growth path of one sample to phi_end; `branch(phi)` gives a Scene at phi."""
 
     def __init__(self, sample: RunSpec, phi_end: float):
-        if not sample.phi <= phi_end < 1.0:
-            raise ValueError(f"phi_end = {phi_end} must be in [phi = {sample.phi}, 1)")
+        if not 0.0 < phi_end < 1.0:
+            raise ValueError(f"phi_end = {phi_end} must be in (0, 1)")
         self.spec_end = sample.model_copy(update={"phi": phi_end, "shared_phi_end": None})
         self.phi_end = phi_end
         self.scene = Scene(self.spec_end)
