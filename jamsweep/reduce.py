@@ -139,8 +139,9 @@ def reduce(
     window = fit.scaling_window(runs)
     resolved = window["g_plus_resolved"] == 1
     matched = window.assign(g_plus=window[f"g_plus_r{GPLUS_RESOLUTIONS[0]:g}"].where(resolved))
-    force_fits, pooled = _force_fits(arrays, runs)
-    coefficients = _force_coefficients(arrays, runs, force_fits)
+    forces = _collapsed_forces(arrays, runs)
+    force_fits, pooled = _force_fits(forces, runs)
+    coefficients = _force_coefficients(forces, runs, force_fits)
     fits = {
         "phi_c": {
             f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
@@ -197,14 +198,21 @@ def _collapsed(runs: pd.DataFrame) -> pd.DataFrame:
     ]
 
 
-def _force_fits(arrays: RunArrays, runs: pd.DataFrame) -> tuple[dict, dict[str, np.ndarray]]:
+def _collapsed_forces(arrays: RunArrays, runs: pd.DataFrame) -> dict[str, np.ndarray]:
+    """run_id -> network forces of every collapsed run, each file read once."""
+    return {r: arrays(r).get("forces", np.empty(0)) for r in _collapsed(runs)["run_id"]}
+
+
+def _force_fits(
+    forces: dict[str, np.ndarray], runs: pd.DataFrame
+) -> tuple[dict, dict[str, np.ndarray]]:
     """Eq. 15 per rho over the collapsed runs, f* = f / <f> of each run, pooled; and the
     pooled f* per rho (for the figures)."""
     out, pooled_by_rho = {}, {}
     for rho, g in _collapsed(runs).groupby("rho"):
         pooled = []
         for run_id in g["run_id"]:
-            f = arrays(run_id).get("forces", np.empty(0))
+            f = forces[run_id]
             if f.size:
                 pooled.append(f / f.mean())
         if not pooled:
@@ -218,12 +226,14 @@ def _force_fits(arrays: RunArrays, runs: pd.DataFrame) -> tuple[dict, dict[str, 
     return out, pooled_by_rho
 
 
-def _force_coefficients(arrays: RunArrays, runs: pd.DataFrame, force_fits: dict) -> pd.DataFrame:
+def _force_coefficients(
+    forces_of: dict[str, np.ndarray], runs: pd.DataFrame, force_fits: dict
+) -> pd.DataFrame:
     """Eq. 16 per collapsed run, one row each (NaN where a fit did not converge): b0 from the
     free fit; B0, B1, b1, b2 from the fit with b0 held at the pooled a0 of the run's rho."""
     rows = []
     for r in _collapsed(runs).itertuples():
-        forces = arrays(r.run_id).get("forces", np.empty(0))
+        forces = forces_of[r.run_id]
         pooled = force_fits.get(f"{r.rho:g}", {})
         start = [pooled[k]["value"] for k in forcefit.PARAMS] if "A0" in pooled else None
         free = forcefit.unscaled_coefficients(forces, start=start) or {}

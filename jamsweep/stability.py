@@ -36,11 +36,11 @@ def specs(rhos=RHOS, fractions=FRACTIONS, n: int = 256, phi: float = 0.9, seed: 
     return out
 
 
-def finite_file(path: Path) -> bool:
-    """Every float stored in a run file is finite, aside from the NaN placeholders a failed
-    run stores for the states it never reached (final and end-of-growth positions and
-    velocities, docs/hdf5.md)."""
-    data = read_run(path)
+def finite_file(path: Path, data: dict | None = None) -> bool:
+    """Every float stored in a run file (or its read_run contents) is finite, aside from the
+    NaN placeholders a failed run stores for the states it never reached (final and
+    end-of-growth positions and velocities, docs/hdf5.md)."""
+    data = read_run(path) if data is None else data
     failed = data["attrs"]["status"] == "failed"
     for name, value in data.items():
         if failed and name.startswith(("final/", "snapshots/growth_end/")):
@@ -58,16 +58,17 @@ def table(directory: Path, spec_list: list[RunSpec]) -> pd.DataFrame:
     rows = []
     for s in spec_list:
         path = run_path(directory, s.run_id)
-        data = read_run(path)["attrs"]
+        data = read_run(path)  # once per file
+        attrs = data["attrs"]
         rows.append(
             dict(
                 rho=s.rho,
                 dt_fraction=s.integration.dt_fraction,
-                status=data["status"],
-                stop_reason=data["stop_reason"],
-                steps=data.get("steps", 0),
-                finite=finite_file(path),
-                has_observables="jammed" in read_run(path).get("observables@attrs", {}),
+                status=attrs["status"],
+                stop_reason=attrs["stop_reason"],
+                steps=attrs.get("steps", 0),
+                finite=finite_file(path, data),
+                has_observables="jammed" in data.get("observables@attrs", {}),
             )
         )
     return pd.DataFrame(rows)
