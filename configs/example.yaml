@@ -2,6 +2,8 @@
 # (Sec. III B): m_u = m_L(t_0), l_u = sigma_L(t_0), t_u = m_u / eta_n (PHYSICS.md section 2).
 name: campaign                  # label used in logs and file names
 output: results/campaign        # run directory
+protocol: independent           # independent (each phi grows from its own phi(0), the report's)
+                                # | shared-growth (one growth per sample, each phi branches off)
 system:
   n_particles: 1024             # N, even: a 50:50 mixture of large (sigma = 1) and small (1/rho)
 grid:                           # each axis: a list, or {start, stop, num} / {start, stop, step}

@@ -105,6 +105,8 @@ def _variants() -> tuple[Variant, ...]:
     )
     for gr in (0.01, 0.16):
         out.append(Variant(f"g_r {gr:g}", "growth rate (protocol)", {"growth": {"rate": gr}}))
+    # one growth per sample to its highest scene phi (Delta phi = 5e-2), every phi a branch
+    out.append(Variant("shared growth", "shared growth (protocol)", {"protocol": "shared-growth"}))
     return tuple(out)
 
 
@@ -226,7 +228,7 @@ def scene_table(directory: Path, items: list[Entry]) -> pd.DataFrame:
         rec["z_err"] = abs(rec["z"] - r["z"])
         for k in ERRORS[1:]:
             rec[f"{k}_err"] = abs(rec[k] / r[k] - 1.0) if r[k] and r[k] > 0 else np.nan
-        same_path = rec["reference"] == "reference" and rec["group"] != "growth rate (protocol)"
+        same_path = rec["reference"] == "reference" and not rec["group"].endswith("(protocol)")
         if same_path and rec["jammed"] == 1 and r["jammed"] == 1 and rec["status"] == "complete":
             spec = by_key[(rec["variant"], key)][1]
             rec["rms_displacement"], rec["shared_contacts"] = _basin(directory, spec, ref_spec)

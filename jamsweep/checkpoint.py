@@ -26,7 +26,7 @@ from jamsweep.files import atomic_path
 from jamsweep.protocol import Interrupted, Scene, State
 
 CHECKPOINTS = "checkpoints"
-FORMAT = 1
+FORMAT = 2  # 2: steps_growth (shared-growth branches)
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
 
 _STATE_ARRAYS = ("x", "y", "R", "P", "ids", "xb", "yb", "s_build", "rebuilds")
@@ -95,6 +95,7 @@ class Checkpointer:
             checks=scene.checks,
             steps_fire=scene.steps_fire,
             relax_start=scene.relax_start,
+            steps_growth=scene.steps_growth,
             watch_since=scene.watch.since,
             L=st.L,
             wall_before=scene.wall_before + (time.perf_counter() - scene.t_start),
@@ -153,6 +154,7 @@ class Checkpointer:
         scene.checks = meta["checks"]
         scene.steps_fire = meta["steps_fire"]
         scene.relax_start = meta["relax_start"]
+        scene.steps_growth = meta["steps_growth"]
         scene.watch.since = meta["watch_since"]
         scene.wall_before = meta["wall_before"]
         scene.series = {k: list(data[f"series_{k}"]) for k in scene.series}

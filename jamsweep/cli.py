@@ -62,10 +62,11 @@ def plan(config: ConfigArg) -> None:
         f"{'run_id':16}  {'rho':>5}  {'phi':>7}  {'seed':>4}  {'N':>6}  {'h':>9}  "
         f"{'growth':>7}  {'particle-steps':>14}"
     )
-    total = 0
+    from jamsweep.runner import task_cost, tasks
+
+    total = sum(task_cost(t) for t in tasks(specs))  # a shared growth path counted once
     for s in specs:
-        cost = s.estimated_particle_steps()
-        total += cost
+        cost = s.estimated_particle_steps(growth=s.shared_phi_end is None)
         typer.echo(
             f"{s.run_id:16}  {s.rho:5.3g}  {s.phi:7.5g}  {s.seed:4d}  {s.n_particles:6d}  "
             f"{s.h:9.3e}  {s.n_growth_steps:7d}  {cost:14.3e}"
@@ -73,7 +74,8 @@ def plan(config: ConfigArg) -> None:
     hours = total / PLAN_RATE / 3600
     typer.echo(
         f"total {total:.3e} particle-steps ~ {hours:.2f} core-hours at "
-        f"{PLAN_RATE:.0e} particle-steps/s (relax.method = {cfg.relax.method})"
+        f"{PLAN_RATE:.0e} particle-steps/s (relax.method = {cfg.relax.method}, "
+        f"protocol = {cfg.protocol})"
     )
 
 
@@ -169,8 +171,9 @@ def _execute_all(
     backend: str = "loky",
     scheduler: str | None = None,
 ) -> list[dict]:
-    """Run (spec, config_yaml) pairs into out/runs in parallel with a progress bar (or one line
-    per run when stderr is not a terminal); returns runner.execute's rows."""
+    """Run (spec, config_yaml) pairs into out/runs in parallel, task by task (runner.tasks: a
+    shared growth path is one task), with a progress bar (or one line per run when stderr is
+    not a terminal); returns runner.execute's rows."""
     from joblib import Parallel, delayed
     from rich.progress import (
         BarColumn,
@@ -180,9 +183,11 @@ def _execute_all(
         TimeRemainingColumn,
     )
 
-    from jamsweep.runner import execute
+    from jamsweep.runner import execute_task, task_cost, tasks
 
-    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(todo))
+    texts = {spec.run_id: text for spec, text in todo}
+    work = sorted(tasks([spec for spec, _ in todo]), key=lambda t: -task_cost(t))  # long first
+    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
     _warm_numba_cache()
     rows: list[dict] = []
@@ -200,9 +205,12 @@ def _execute_all(
     ):
         task = bar.add_task(label, total=len(todo), failed=0)
         results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
-            delayed(execute)(spec, out, text, every, deadline, force) for spec, text in todo
+            delayed(execute_task)(
+                t, out, {s.run_id: texts[s.run_id] for s in t}, every, deadline, force
+            )
+            for t in work
         )
-        for row in results:
+        for row in (row for task_rows in results for row in task_rows):
             rows.append(row)
             n_failed = sum(r["status"] == "failed" for r in rows)
             bar.update(task, advance=1, failed=n_failed)

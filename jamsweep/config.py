@@ -193,6 +193,12 @@ class Observables(_Model):
 class Config(_Model):
     name: str = "campaign"
     output: Path = Path("results/campaign")
+    protocol: Literal["independent", "shared-growth"] = Field(
+        default="independent",
+        description="independent: each phi grows from its own phi(0), as in the report; "
+        "shared-growth: one growth path per sample to the grid's highest phi, each phi "
+        "branching off it (docs/protocol.md)",
+    )
     system: System = System()
     grid: Grid = Grid()
     contact: Contact = Contact()

@@ -34,7 +34,17 @@ PHI_2 = math.pi / 4
 
 
 # what makes two runs of one sample different protocols (other than phi)
-PROTOCOL = ("relax_method", "dt", "growth_rate", "k_n", "eta_n", "initial_fraction", "init")
+PROTOCOL = (
+    "protocol",
+    "shared_phi_end",
+    "relax_method",
+    "dt",
+    "growth_rate",
+    "k_n",
+    "eta_n",
+    "initial_fraction",
+    "init",
+)
 
 
 def mixed_protocols(runs: pd.DataFrame) -> list[str]:

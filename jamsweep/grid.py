@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from jamsweep import units
 from jamsweep.config import Config, Integration, Observables, Relax
@@ -49,6 +49,14 @@ class RunSpec(BaseModel):
     # shared growth (jamsweep.shared): the run branches off one growth path to this phi, run in
     # that phi's box; None is the report's protocol (one growth per target phi)
     shared_phi_end: float | None = None
+
+    @model_validator(mode="after")
+    def _phi_on_path(self) -> RunSpec:
+        if self.shared_phi_end is not None and not self.phi <= self.shared_phi_end < 1.0:
+            raise ValueError(
+                f"shared_phi_end = {self.shared_phi_end} must lie in [phi = {self.phi}, 1)"
+            )
+        return self
 
     def identity(self) -> dict:
         """The parameters that define the result: everything except recording options and the
@@ -108,8 +116,21 @@ class RunSpec(BaseModel):
             for p in units.PAIR_TYPES
         }
 
-    def estimated_particle_steps(self) -> int:
-        """Cost estimate for `plan`: growth plus a typical relaxation.
+    @property
+    def protocol(self) -> str:
+        return "independent" if self.shared_phi_end is None else "shared-growth"
+
+    def path_spec(self) -> RunSpec:
+        """The spec whose growth a shared-growth run branches off: the same sample at
+        shared_phi_end, grown as an independent run (jamsweep.shared). Runs with the same path
+        spec share one growth."""
+        if self.shared_phi_end is None:
+            raise ValueError(f"run {self.run_id} grows on its own: it has no shared path")
+        return self.model_copy(update={"phi": self.shared_phi_end, "shared_phi_end": None})
+
+    def estimated_particle_steps(self, growth: bool = True) -> int:
+        """Cost estimate for `plan`: growth (unless `growth` is False: a shared path's is
+        counted once, runner.task_cost) plus a typical relaxation.
 
         damped: 3e5 steps (observables converged, PHYSICS.md section 5); hybrid: the damped phase +
         ~2e4 FIRE steps, fire: ~2e4 steps; all capped by relax.max_time.
@@ -118,7 +139,7 @@ class RunSpec(BaseModel):
         damped = {"damped": 300_000, "hybrid": int(r.damped_time / self.h), "fire": 0}[r.method]
         fire = 0 if r.method == "damped" else 20_000
         relax_steps = min(damped, self.max_relax_steps) + fire
-        return self.n_particles * (self.n_growth_steps + relax_steps)
+        return self.n_particles * (self.n_growth_steps * growth + relax_steps)
 
 
 def expand_grid(config: Config) -> list[RunSpec]:
@@ -136,9 +157,12 @@ def expand_grid(config: Config) -> list[RunSpec]:
         snapshot_interval=config.record.snapshot_interval,
         observables=config.observables,
     )
+    phis = config.grid.phi_values()
+    if config.protocol == "shared-growth":
+        common["shared_phi_end"] = max(phis)
     return [
         RunSpec(rho=rho, phi=phi, seed=seed, **common)
         for rho in config.grid.rho_values()
         for seed in config.grid.seed_values()
-        for phi in config.grid.phi_values()
+        for phi in phis
     ]

@@ -315,6 +315,17 @@ class SceneResult:
     restitutions: dict[str, float]  # e per pair type, Eq. 6
 
 
+@dataclass(frozen=True)
+class Start:
+    """The state at the end of a growth done elsewhere (a shared-growth branch, jamsweep.shared),
+    in the run's own units; `growth_steps` is how many growth steps it took."""
+
+    initial_positions: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    growth_steps: int
+
+
 def final_diameters(spec: RunSpec) -> np.ndarray:
     """sigma_i(t_0): the first N/2 ids are large (1), the rest small (1/rho)."""
     return np.where(np.arange(spec.n_particles) < spec.n_particles // 2, 1.0, 1.0 / spec.rho)
@@ -359,11 +370,10 @@ class Scene:
         self,
         spec: RunSpec,
         progress: Callable[[str, float], None] | None = None,
-        start: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+        start: Start | Callable[[], Start] | None = None,
     ):
-        """`start` = (initial positions, positions, velocities) at the end of a growth done
-        elsewhere (a shared-growth branch, jamsweep.shared), in this spec's units: the scene
-        then only relaxes."""
+        """With `start` (or a function giving it, called only if there is no checkpoint to
+        resume: a shared path grows only when needed) the scene only relaxes, from there."""
         self.spec = spec
         self.start = start
         self.progress = progress
@@ -394,6 +404,7 @@ class Scene:
         self.fire_state: np.ndarray | None = None  # [dt, alpha, n_positive] once FIRE started
         self.growth_positions: np.ndarray | None = None
         self.growth_velocities: np.ndarray | None = None
+        self.steps_growth: int | None = None  # set for a start from elsewhere
         self.wall_before = 0.0  # seconds spent before the last resume
         self.checkpointer = None  # set by the runner: checkpoint.Checkpointer
         self.t_start = time.perf_counter()
@@ -413,10 +424,17 @@ class Scene:
     def _start_state(self) -> State:
         """The state handed over by a shared growth path: growth is over (step = n_growth)."""
         spec = self.spec
-        initial, pos, vel = self.start
+        start = self.start() if callable(self.start) else self.start
         self.diameters = final_diameters(spec)
-        self.initial_positions = initial
-        st = State.from_arrays(pos, self.diameters, spec.box_length, vel, spec.integration.skin)
+        self.initial_positions = start.initial_positions
+        self.steps_growth = start.growth_steps
+        st = State.from_arrays(
+            start.positions,
+            self.diameters,
+            spec.box_length,
+            start.velocities,
+            spec.integration.skin,
+        )
         st.compute_forces(1.0, spec.k_n, spec.eta_n)
         self.step = self.n_growth
         self.growth_positions, self.growth_velocities = st.positions(), st.velocities()
@@ -639,7 +657,9 @@ class Scene:
             final_positions=st.positions() if ok_state else nan2,
             final_velocities=st.velocities() if ok_state else nan2,
             series={k: np.asarray(v) for k, v in self.series.items()},
-            steps_growth=min(self.step, self.n_growth),
+            steps_growth=(
+                min(self.step, self.n_growth) if self.steps_growth is None else self.steps_growth
+            ),
             steps_relax=max(0, self.step - self.n_growth),
             steps_fire=self.steps_fire,
             relax_time=max(0, self.step - self.n_growth) * self.h,
@@ -653,7 +673,13 @@ class Scene:
 
 
 def run_scene(spec: RunSpec, progress: Callable[[str, float], None] | None = None) -> SceneResult:
-    """Run one scene end to end (the entry point for the runner, the tests and the benchmarks)."""
+    """Run one scene end to end (the entry point for the tests and the benchmarks). A
+    shared-growth run alone grows its path to the branch point first (runner.execute_task
+    shares one path between the runs of a sample)."""
+    if spec.shared_phi_end is not None:
+        from jamsweep.shared import lazy_start
+
+        return Scene(spec, progress, start=lazy_start(spec, {})).run()
     return Scene(spec, progress).run()
 
 

@@ -115,6 +115,48 @@ def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
     )
 
 
+def tasks(specs: list[RunSpec]) -> list[list[RunSpec]]:
+    """The units of work: one run each, except that shared-growth runs of one path (sample and
+    numerics) form one task, in rising phi, so that they share one growth (execute_task)."""
+    groups: dict[str, list[RunSpec]] = {}
+    for s in specs:
+        key = s.run_id if s.shared_phi_end is None else "path:" + s.path_spec().run_id
+        groups.setdefault(key, []).append(s)
+    return [sorted(g, key=lambda s: s.phi) for g in groups.values()]
+
+
+def task_cost(task: list[RunSpec]) -> int:
+    """Estimated particle-steps of a task: a shared path's growth counted once."""
+    if task[0].shared_phi_end is None:
+        return sum(s.estimated_particle_steps() for s in task)
+    path = task[0].path_spec()
+    return path.n_particles * path.n_growth_steps + sum(
+        s.estimated_particle_steps(growth=False) for s in task
+    )
+
+
+def execute_task(
+    task: list[RunSpec],
+    directory: Path,
+    config_yaml: str | dict[str, str] = "",
+    checkpoint_every: float = 600.0,
+    deadline: float | None = None,
+    force: bool = False,
+) -> list[dict]:
+    """execute() each run of a task (runner.tasks) in order; shared-growth runs share one path,
+    grown only as far as the first run that needs it (a run resumed from its checkpoint, or
+    already complete, needs none). `config_yaml` may map run ids to texts."""
+    from jamsweep.shared import lazy_start
+
+    paths: dict = {}  # this task's growth path, built on first use
+    rows = []
+    for spec in task:
+        text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
+        start = None if spec.shared_phi_end is None else lazy_start(spec, paths)
+        rows.append(execute(spec, directory, text, checkpoint_every, deadline, force, start))
+    return rows
+
+
 def execute(
     spec: RunSpec,
     directory: Path,
@@ -122,6 +164,7 @@ def execute(
     checkpoint_every: float = 600.0,
     deadline: float | None = None,
     force: bool = False,
+    start=None,
 ) -> dict:
     """Run one spec (resuming its checkpoint if there is one) and write its file; a summary row.
 
@@ -129,14 +172,21 @@ def execute(
     by a signal or at the wall-clock `deadline`, a time.time() value, leaving a checkpoint);
     'not started' (a stop was requested or the deadline had passed); 'locked' (another process
     holds it); 'write error' (a result could not be written); 'error' (anything else). It never
-    raises, so one bad run never stops the others."""
+    raises, so one bad run never stops the others. `start`: protocol.Scene's (shared growth);
+    a shared-growth spec without one grows its own path (protocol.run_scene)."""
+    if start is None and spec.shared_phi_end is not None:
+        from jamsweep.shared import lazy_start
+
+        start = lazy_start(spec, {})
     try:
-        return _execute(spec, Path(directory), config_yaml, checkpoint_every, deadline, force)
+        return _execute(
+            spec, Path(directory), config_yaml, checkpoint_every, deadline, force, start
+        )
     except Exception as err:
         return _row(spec, "error", f"{type(err).__name__}: {err}")
 
 
-def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force) -> dict:
+def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force, start) -> dict:
     from jamsweep.checkpoint import Checkpointer, checkpoint_path, stop_requested
     from jamsweep.protocol import Interrupted, Scene
 
@@ -160,7 +210,7 @@ def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force) ->
             cp.remove()
         old_handlers = cp.install_signal_handlers()
         try:
-            scene = Scene(spec)
+            scene = Scene(spec, start=start)
             scene.checkpointer = cp
             try:
                 res = scene.run()
@@ -192,14 +242,15 @@ def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force) ->
 
 
 def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
-    """Shard `index` of `count` of a campaign: deterministic, covering every run exactly once.
+    """Shard `index` of `count` of a campaign: deterministic, covering every run exactly once,
+    keeping each task (runner.tasks: a shared growth path) whole.
 
-    Specs are ordered by estimated cost (then run id) and dealt round-robin, so shards get
+    Tasks are ordered by estimated cost (then first run id) and dealt round-robin, so shards get
     similar work whatever the grid order. Pending runs are filtered afterwards, per task."""
     if not 0 <= index < count:
         raise ValueError(f"shard {index}/{count}: need 0 <= I < N")
-    ordered = sorted(specs, key=lambda s: (-s.estimated_particle_steps(), s.run_id))
-    return ordered[index::count]
+    ordered = sorted(tasks(specs), key=lambda t: (-task_cost(t), t[0].run_id))
+    return [s for t in ordered[index::count] for s in t]
 
 
 def parse_shard(text: str) -> tuple[int, int]:

@@ -16,7 +16,7 @@ for phi = 0.84, phi_end = 0.9); from there on the branch relaxes with the report
 time step. That, and phi(0) = f^2 phi_end instead of f^2 phi, is how the protocol differs from
 the report's; `jamsweep bench accuracy` measures the effect.
 
-The path keeps copies of its state (at most MAX_SAVED, evenly spaced in steps); a branch below
+The path keeps copies of its state (at most max_saved, evenly spaced in steps); a branch below
 the path's current step regrows from the nearest copy. md_steps is independent of chunking, so
 a branch is bitwise the same whichever other branches were taken before, or if it is the only
 one.
@@ -27,13 +27,14 @@ from __future__ import annotations
 import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from jamsweep import observables
 from jamsweep.grid import RunSpec
-from jamsweep.protocol import Scene, SceneResult, SimulationFailure
+from jamsweep.protocol import Scene, SceneResult, SimulationFailure, Start
 
 MAX_SAVED = 64
 
@@ -41,7 +42,7 @@ MAX_SAVED = 64
 class SharedPath:
     """The growth path of one sample to phi_end; `branch(phi)` gives a Scene at phi."""
 
-    def __init__(self, sample: RunSpec, phi_end: float):
+    def __init__(self, sample: RunSpec, phi_end: float, max_saved: int = MAX_SAVED):
         if not 0.0 < phi_end < 1.0:
             raise ValueError(f"phi_end = {phi_end} must be in (0, 1)")
         self.spec_end = sample.model_copy(update={"phi": phi_end, "shared_phi_end": None})
@@ -50,7 +51,8 @@ class SharedPath:
         self.live = self.scene._make_state()  # raises SimulationFailure("init") if RSA fails
         self.initial = self.scene.initial_positions
         n = self.scene.n_growth
-        self.save_every = max(self.spec_end.integration.check_interval, math.ceil(n / MAX_SAVED))
+        every = self.spec_end.integration.check_interval
+        self.save_every = max(every, math.ceil(n / max_saved)) if max_saved else 0
         self.saved: dict[int, object] = {0: copy.deepcopy(self.live)}
 
     def crossing_step(self, phi: float) -> int:
@@ -64,7 +66,7 @@ class SharedPath:
         every = self.spec_end.integration.check_interval
         while scene.step < to_step:
             scene._md(st, min(every, to_step - scene.step))
-            if save and scene.step % self.save_every == 0:
+            if save and self.save_every and scene.step % self.save_every == 0:
                 self.saved[scene.step] = copy.deepcopy(st)
 
     def state_at(self, step: int):
@@ -82,13 +84,31 @@ class SharedPath:
     def branch_spec(self, phi: float) -> RunSpec:
         return self.spec_end.model_copy(update={"phi": phi, "shared_phi_end": self.phi_end})
 
+    def start(self, phi: float) -> Start:
+        """The path's state where it crosses phi, in phi's units (module docstring)."""
+        n = self.crossing_step(phi)
+        st = self.state_at(n)
+        ratio = self.branch_spec(phi).box_length / self.spec_end.box_length
+        return Start(self.initial * ratio, st.positions() * ratio, st.velocities(), n)
+
     def branch(self, phi: float) -> Scene:
-        """A Scene at phi that starts relaxing from the path's state (module docstring)."""
-        spec = self.branch_spec(phi)
-        st = self.state_at(self.crossing_step(phi))
-        ratio = spec.box_length / self.spec_end.box_length
-        start = (self.initial * ratio, st.positions() * ratio, st.velocities())
-        return Scene(spec, start=start)
+        """A Scene at phi that starts relaxing from the path's state."""
+        return Scene(self.branch_spec(phi), start=self.start(phi))
+
+
+def lazy_start(spec: RunSpec, paths: dict[str, SharedPath]) -> Callable[[], Start]:
+    """The start of shared-growth run `spec`, computed when called: from its sample's path in
+    `paths` (keyed by path run id), grown there first if missing. Runs that share `paths`
+    share growth. A failed growth raises SimulationFailure inside the run, which fails it. The
+    path keeps no copies (runner tasks branch in rising phi: a lower phi regrows from 0)."""
+
+    def start() -> Start:
+        key = spec.path_spec().run_id
+        if key not in paths:
+            paths[key] = SharedPath(spec, spec.shared_phi_end, max_saved=0)
+        return paths[key].start(spec.phi)
+
+    return start
 
 
 def jammed(result: SceneResult) -> bool:

@@ -71,6 +71,9 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     a["initial_fraction"] = spec.initial_fraction
     a["init"] = spec.init
     a["relax_method"] = spec.relax.method
+    a["protocol"] = spec.protocol
+    if spec.shared_phi_end is not None:  # the phi its growth path ran to (shared growth)
+        a["shared_phi_end"] = spec.shared_phi_end
     a["dt"] = result.h
     a["t_c"] = result.contact_times["ss"]
     for pair in ("ss", "ls", "ll"):
@@ -204,12 +207,15 @@ TABLE_ATTRS = (
     "initial_fraction",
     "init",
     "relax_method",
+    "protocol",
+    "shared_phi_end",
     "dt",
     "box_length",
     "status",
     "stop_reason",
     "wall_seconds",
     "steps",
+    "steps_growth",
     "relax_time",
 )
 
@@ -221,6 +227,7 @@ def read_row(path: Path) -> dict:
         with h5py.File(path, "r") as f:  # one open per file: reduce reads thousands
             _check_schema(f.attrs, path)
             row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
+            row.setdefault("protocol", "independent")  # files from before shared growth
             row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
             obs = f["observables"].attrs
             row |= {k: _plain(v) for k, v in obs.items() if not k.endswith(".units")}

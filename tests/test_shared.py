@@ -4,14 +4,20 @@ of the other branches taken, and the bisection keeps its bracket."""
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from conftest import make_spec
+from test_checkpoint import StopAfter
 from typer.testing import CliRunner
 
-from jamsweep import shared
+from jamsweep import fit, runner, shared
+from jamsweep.checkpoint import Checkpointer
 from jamsweep.cli import app
-from jamsweep.protocol import final_phi
+from jamsweep.config import load_config
+from jamsweep.grid import expand_grid
+from jamsweep.protocol import Interrupted, Scene, final_phi, run_scene
+from jamsweep.store import read_run, run_path
 
 RELAX = {"method": "hybrid", "damped_time": 2.0, "force_tolerance": 1e-8}
 
@@ -36,8 +42,9 @@ def test_branch_is_at_its_phi_in_its_own_units():
     ratio = scene.spec.box_length / path.spec_end.box_length
     s = path.scene.scale(path.crossing_step(0.84))
     assert ratio == pytest.approx(1.0 / s, rel=1e-4)  # = 1/s up to one step's growth
-    np.testing.assert_array_equal(scene.start[1], st_path.positions() * ratio)
-    np.testing.assert_array_equal(scene.start[2], st_path.velocities())  # numbers unchanged
+    np.testing.assert_array_equal(scene.start.positions, st_path.positions() * ratio)
+    np.testing.assert_array_equal(scene.start.velocities, st_path.velocities())  # unchanged
+    assert scene.start.growth_steps == path.crossing_step(0.84)
     res = scene.run()
     assert res.status == "complete"
     assert final_phi(res) == pytest.approx(0.84, abs=1e-12)
@@ -51,8 +58,8 @@ def test_a_branch_is_bitwise_the_same_whatever_was_branched_before():
         busy.branch(phi)
     alone = shared.SharedPath(sample(), 0.9)
     a, b = busy.branch(0.84), alone.branch(0.84)
-    for x, y in zip(a.start, b.start, strict=True):
-        np.testing.assert_array_equal(x, y)
+    for key in ("initial_positions", "positions", "velocities"):
+        np.testing.assert_array_equal(getattr(a.start, key), getattr(b.start, key))
     ra, rb = a.run(), b.run()
     np.testing.assert_array_equal(ra.final_positions, rb.final_positions)
 
@@ -90,3 +97,106 @@ def test_bisect_command(tmp_path):
     assert (tmp_path / "out" / "bisect.csv").read_text().count("\n") == 3
     bad = CliRunner().invoke(app, ["bisect", str(path), "--lo", "0.9", "--hi", "0.8"])
     assert bad.exit_code == 2
+
+
+# -- protocol: shared-growth campaigns ---------------------------------------------------------
+
+PHIS = [0.80, 0.84, 0.88]
+
+
+def shared_campaign(tmp_path, name="sg", seeds=(1, 2)):
+    cfg = {
+        "name": name,
+        "output": str(tmp_path / name),
+        "protocol": "shared-growth",
+        "system": {"n_particles": 64},
+        "grid": {"rho": [1.4], "phi": PHIS, "seeds": list(seeds)},
+        "relax": RELAX,
+    }
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def run_cli(cfg, *args):
+    res = CliRunner().invoke(app, ["run", str(cfg), *args])
+    assert res.exit_code == 0, res.output
+    return res.output
+
+
+def test_shared_growth_campaign_writes_each_branch_as_its_run(tmp_path):
+    """Each run file of a shared-growth campaign is the branch of its sample's path, bitwise
+    (the runner's one path per task, a fresh path per branch, or the spec run alone), and
+    -j 1 and -j 2 write the same files."""
+    cfg = shared_campaign(tmp_path)
+    specs = expand_grid(load_config(cfg))
+    assert {s.shared_phi_end for s in specs} == {max(PHIS)}
+    assert len(runner.tasks(specs)) == 2  # one path per seed
+    run_cli(cfg, "-j", "1")
+    cfg2 = shared_campaign(tmp_path, name="sg2")
+    run_cli(cfg2, "-j", "2")
+    for spec in specs:
+        data = read_run(run_path(tmp_path / "sg", spec.run_id))
+        other = read_run(run_path(tmp_path / "sg2", spec.run_id))
+        np.testing.assert_array_equal(data["final/positions"], other["final/positions"])
+        path = shared.SharedPath(spec, max(PHIS))
+        branch = path.branch(spec.phi).run()
+        alone = run_scene(spec)
+        for res in (branch, alone):
+            np.testing.assert_array_equal(data["final/positions"], res.final_positions)
+            np.testing.assert_array_equal(
+                data["snapshots/growth_end/positions"], res.growth_positions
+            )
+        a = data["attrs"]
+        assert a["protocol"] == "shared-growth" and a["shared_phi_end"] == max(PHIS)
+        assert a["steps_growth"] == path.crossing_step(spec.phi) == branch.steps_growth
+
+
+def test_shared_growth_resumes_a_campaign_and_a_branch_checkpoint(tmp_path):
+    cfg = shared_campaign(tmp_path, seeds=(1,))
+    low, mid, high = expand_grid(load_config(cfg))
+    run_cli(cfg, "-j", "1")
+    want = read_run(run_path(tmp_path / "sg", mid.run_id))["final/positions"]
+    run_path(tmp_path / "sg", mid.run_id).unlink()  # a lost run: only it is redone
+    out = run_cli(cfg, "-j", "1")
+    assert "2 complete" in out and "1 to run" in out, out
+    np.testing.assert_array_equal(
+        read_run(run_path(tmp_path / "sg", mid.run_id))["final/positions"], want
+    )
+
+    # a branch checkpointed mid-relaxation resumes without its path (start is never called)
+    cp = tmp_path / "cp.npz"
+    scene = Scene(mid, start=shared.lazy_start(mid, {}))
+    scene.checkpointer = StopAfter(cp, "damped", 3)
+    with pytest.raises(Interrupted):
+        scene.run()
+
+    def no_path():
+        raise AssertionError("a resumed branch must not regrow its path")
+
+    again = Scene(mid, start=no_path)
+    again.checkpointer = Checkpointer(cp, every=float("inf"))
+    res = again.run()
+    assert again.resumed_at is not None
+    np.testing.assert_array_equal(res.final_positions, want)
+    assert res.steps_growth == shared.SharedPath(mid, max(PHIS)).crossing_step(mid.phi)
+
+
+def test_shards_keep_a_shared_path_whole_and_count_its_growth_once(tmp_path):
+    specs = expand_grid(load_config(shared_campaign(tmp_path, seeds=(1, 2, 3))))
+    parts = [runner.shard(specs, k, 2) for k in range(2)]
+    assert sorted(s.run_id for p in parts for s in p) == sorted(s.run_id for s in specs)
+    for p in parts:  # every path's runs in one shard
+        assert len({s.seed for s in p}) * len(PHIS) == len(p)
+    task = runner.tasks(specs)[0]
+    growth = task[0].n_particles * task[0].path_spec().n_growth_steps
+    relax = sum(s.estimated_particle_steps(growth=False) for s in task)
+    assert runner.task_cost(task) == growth + relax
+    assert sum(s.estimated_particle_steps() for s in task) == 3 * growth + relax
+
+
+def test_a_sample_mixing_protocols_is_flagged():
+    runs = pd.DataFrame(
+        dict(rho=1.4, seed=1, n_particles=64, protocol=["independent", "shared-growth"])
+    )
+    assert "protocol" in fit.mixed_protocols(runs)[0]
