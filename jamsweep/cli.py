@@ -62,9 +62,9 @@ def plan(config: ConfigArg) -> None:
         f"{'run_id':16}  {'rho':>5}  {'phi':>7}  {'seed':>4}  {'N':>6}  {'h':>9}  "
         f"{'growth':>7}  {'particle-steps':>14}"
     )
-    from jamsweep.runner import task_cost, tasks
+    from jamsweep.runner import campaign_cost
 
-    total = sum(task_cost(t) for t in tasks(specs))  # a shared growth path counted once
+    total = campaign_cost(specs)  # a shared growth path counted once
     for s in specs:
         cost = s.estimated_particle_steps(growth=s.shared_phi_end is None)
         typer.echo(
@@ -377,7 +377,9 @@ def submit(
     out = (workdir / cfg.output).resolve()
     n_tasks = min(tasks or min(-(-len(specs) // cpus), 100), len(specs))
     worst = max(
-        _makespan([s.estimated_particle_steps() for s in runner.shard(specs, k, n_tasks)], cpus)
+        _makespan(
+            [runner.task_cost(t) for t in runner.tasks(runner.shard(specs, k, n_tasks))], cpus
+        )
         for k in range(n_tasks)
     )
     try:  # default: twice the estimate at PLAN_RATE per core, plus 10 minutes
@@ -442,7 +444,7 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
 
     Reads only file attributes (and which checkpoints exist)."""
     from jamsweep.checkpoint import checkpoint_path
-    from jamsweep.runner import CAMPAIGN_FILE, plan_runs
+    from jamsweep.runner import CAMPAIGN_FILE, campaign_cost, plan_runs
     from jamsweep.store import StoreError, read_info, run_path
 
     campaign = directory / CAMPAIGN_FILE
@@ -465,12 +467,12 @@ def status(directory: Annotated[Path, typer.Argument(help="campaign output direc
         state[s.run_id] = "checkpointed" if resumable else "pending"
     groups = ("complete", "failed", "checkpointed", "pending")
     counts = Counter(state.values())
-    remaining = sum(s.estimated_particle_steps() for s in work.todo)
+    remaining = campaign_cost(work.todo)
     typer.echo(f"{cfg.name}: {len(specs)} runs: " + ", ".join(f"{counts[g]} {g}" for g in groups))
     for rho in sorted({s.rho for s in specs}):
         c = Counter(state[s.run_id] for s in specs if s.rho == rho)
         typer.echo(f"  rho = {rho:g}: " + ", ".join(f"{c[g]} {g}" for g in groups))
-    total = sum(s.estimated_particle_steps() for s in specs)
+    total = campaign_cost(specs)
     typer.echo(f"total: {total:.3e} particle-steps ~ {total / PLAN_RATE / 3600:.2f} core-hours")
     typer.echo(
         f"remaining: {remaining:.3e} particle-steps ~ {remaining / PLAN_RATE / 3600:.2f} "

@@ -135,6 +135,10 @@ def task_cost(task: list[RunSpec]) -> int:
     )
 
 
+def campaign_cost(specs: list[RunSpec]) -> int:
+    return sum(task_cost(t) for t in tasks(specs))
+
+
 def execute_task(
     task: list[RunSpec],
     directory: Path,
