@@ -29,6 +29,7 @@ import pandas as pd
 
 from jamsweep import fit, observables
 from jamsweep.config import parse_config
+from jamsweep.files import atomic_path
 from jamsweep.grid import RunSpec, expand_grid
 from jamsweep.store import read_arrays, read_final, read_row, run_path
 
@@ -365,7 +366,8 @@ def plot(summary: pd.DataFrame, path: Path) -> None:
         if len(ok):
             ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
     plt.close(fig)
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from jamsweep import fit, forcefit
+from jamsweep.files import atomic_path
 
 FIGURES: dict[str, Callable] = {}
 
@@ -73,7 +74,8 @@ def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         path = out_dir / f"{name}.png"
-        fig.savefig(path, dpi=120, bbox_inches="tight")
+        with atomic_path(path) as tmp:  # a killed reduce leaves no half-drawn figure
+            fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
         plt.close(fig)
         written.append(path)
     return written
