@@ -68,18 +68,20 @@ def main() -> None:
 
     print(f"common points: {len(common)} (rho, phi, seed)\n")
     print(
-        "| campaign | protocol | relax | runs | core-h | particle-steps | common: core-h | "
-        "common: speed-up |"
+        "| campaign | protocol | relax | runs | core-h | particle-steps | "
+        "common: core-h | common: particle-steps | speed-up, wall | speed-up, steps |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---" * 10 + "|")
     base_wall = on_common[base]["wall_seconds"].sum()
+    base_steps = particle_steps(on_common[base])
     for k in names:
         c, cc = camps[k], on_common[k]
+        wall, steps = cc["wall_seconds"].sum(), particle_steps(cc)
         print(
             f"| {k} | {'/'.join(sorted(c['protocol'].unique()))} | "
             f"{'/'.join(sorted(c['relax_method'].unique()))} | {len(c)} | "
-            f"{c['wall_seconds'].sum() / 3600:.2f} | {particle_steps(c):.3g} | "
-            f"{cc['wall_seconds'].sum() / 3600:.2f} | {base_wall / cc['wall_seconds'].sum():.2f} |"
+            f"{c['wall_seconds'].sum() / 3600:.3f} | {particle_steps(c):.3g} | "
+            f"{wall / 3600:.3f} | {steps:.3g} | {base_wall / wall:.2f} | {base_steps / steps:.2f} |"
         )
 
     samples = {k: fit.phi_c_per_sample(c) for k, c in on_common.items()}

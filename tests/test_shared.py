@@ -200,3 +200,38 @@ def test_a_sample_mixing_protocols_is_flagged():
         dict(rho=1.4, seed=1, n_particles=64, protocol=["independent", "shared-growth"])
     )
     assert "protocol" in fit.mixed_protocols(runs)[0]
+
+
+def test_protocols_benchmark_compares_campaigns(tmp_path):
+    """benchmarks/protocols.py on an independent and a shared-growth twin: the shared one
+    integrates each path's growth once, and phi_c per rho is printed for both."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    shared_cfg = shared_campaign(tmp_path)
+    data = yaml.safe_load(shared_cfg.read_text())
+    data |= {"name": "ind", "output": str(tmp_path / "ind"), "protocol": "independent"}
+    ind_cfg = tmp_path / "ind.yaml"
+    ind_cfg.write_text(yaml.safe_dump(data))
+    run_cli(shared_cfg, "-j", "1")
+    run_cli(ind_cfg, "-j", "1")
+    script = Path(__file__).parents[1] / "benchmarks" / "protocols.py"
+    res = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "ind"), str(tmp_path / "sg")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "common points: 6" in res.stdout and "| 1.4 |" in res.stdout, res.stdout
+
+    sys.path.insert(0, str(script.parent))
+    import protocols
+
+    sg = protocols.read_campaign(tmp_path / "sg")
+    ind = protocols.read_campaign(tmp_path / "ind")
+    relax = ((sg["steps"] - sg["steps_growth"]) * 64).sum()
+    growth = sg.groupby("seed")["steps_growth"].max().sum() * 64  # one path per seed
+    assert protocols.particle_steps(sg) == relax + growth
+    assert protocols.particle_steps(ind) == (ind["steps"] * 64).sum()
