@@ -94,11 +94,26 @@ def _warm_numba_cache() -> None:
     run_scene(expand_grid(tiny)[0])
 
 
+def _loky_workers() -> list[int]:
+    """Pids of this process's loky worker processes (its children running loky's popen), from
+    /proc; empty where there is none (not Linux, or no workers)."""
+    me, pids = os.getpid(), []
+    for d in Path("/proc").glob("[0-9]*"):
+        try:
+            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            if ppid == me and b"popen_loky_posix" in (d / "cmdline").read_bytes():
+                pids.append(int(d.name))
+        except (OSError, ValueError, IndexError):  # gone meanwhile, or not ours to read
+            continue
+    return pids
+
+
 @contextlib.contextmanager
 def _stop_on_signals():
     """SIGTERM / SIGINT / SIGUSR1 to this process: let the runs checkpoint at their next chunk
-    end (the workers, in the same process group, get the signal too), start no new ones, and
-    print the summary. A second SIGINT aborts at once."""
+    end, start no new ones, and print the summary. A second SIGINT aborts at once. The signal
+    is passed on to the loky workers: SLURM and Ctrl-C signal the whole process group, but
+    `kill PID` and `timeout` signal only this process."""
     import signal
 
     from jamsweep.checkpoint import STOP, STOP_SIGNALS
@@ -106,6 +121,10 @@ def _stop_on_signals():
     def handler(signum, frame):
         if STOP["requested"] and signum == signal.SIGINT:
             raise KeyboardInterrupt
+        if not STOP["requested"]:
+            for pid in _loky_workers():  # a second copy, if the group got it, is harmless
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signum)
         STOP["requested"] = True
         typer.echo(
             f"\n{signal.Signals(signum).name}: checkpointing the running runs, "

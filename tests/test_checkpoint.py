@@ -226,10 +226,12 @@ def test_max_wall_checkpoints_and_exits_zero(tmp_path):
     assert checkpoint_path(tmp_path / "out", spec.run_id).exists()
 
 
-def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
-    """What SLURM does at the time limit: SIGTERM to every process of the job. The loky workers
-    checkpoint, the parent starts nothing new, prints its summary and exits 0; a re-launch
-    finishes everything, resuming the checkpointed runs."""
+@pytest.mark.parametrize("to", ["group", "parent"])
+def test_sigterm_with_two_workers(tmp_path, to):
+    """group: what SLURM does at the time limit, SIGTERM to every process of the job; parent:
+    `kill PID` or `timeout`, the parent passes it on. The loky workers checkpoint, the parent
+    starts nothing new, prints its summary and exits 0; a re-launch finishes everything,
+    resuming the checkpointed runs."""
     cfg = tmp_path / "c.yaml"
     cfg.write_text(
         yaml.safe_dump(
@@ -250,7 +252,7 @@ def test_sigterm_to_the_process_group_with_two_workers(tmp_path):
     while not list((tmp_path / "out" / "checkpoints").glob("*.npz")):
         assert proc.poll() is None and time.monotonic() - t0 < 120
         time.sleep(0.1)
-    os.killpg(proc.pid, signal.SIGTERM)
+    (os.killpg if to == "group" else os.kill)(proc.pid, signal.SIGTERM)
     text = proc.communicate(timeout=120)[0]
     assert proc.returncode == 0 and "checkpointed" in text and "SIGTERM" in text, text
     text = subprocess.run(cmd, capture_output=True, text=True, timeout=300).stderr
