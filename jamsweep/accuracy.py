@@ -213,12 +213,14 @@ def scene_table(directory: Path, items: list[Entry]) -> pd.DataFrame:
             status=row.get("status"),
             wall_seconds=row.get("wall_seconds", np.nan),
             particle_steps=row.get("steps", 0) * e.spec.n_particles,
+            steps_growth=row.get("steps_growth", 0),
             jammed=row.get("jammed", np.nan),
             **{k: row.get(k, np.nan) for k in ERRORS},
             run_id=e.spec.run_id,
         )
         by_key[(e.variant.name, key)] = (rec, e.spec)
         rows.append(rec)
+    _share_path_costs(rows, [e.spec for e in items])
     for rec in rows:
         key = (rec["rho"], rec["n_particles"], rec["seed"], rec["phi"])
         ref = by_key.get((rec["reference"], key))
@@ -234,6 +236,26 @@ def scene_table(directory: Path, items: list[Entry]) -> pd.DataFrame:
             spec = by_key[(rec["variant"], key)][1]
             rec["rms_displacement"], rec["shared_contacts"] = _basin(directory, spec, ref_spec)
     return pd.DataFrame(rows)
+
+
+def _share_path_costs(rows: list[dict], specs: list[RunSpec]) -> None:
+    """Shared-growth branches: the path's growth is integrated once, but each branch's file
+    counts its steps up to the branch point, and the first branch's wall time carries it. So
+    spread both evenly over the sample's branches: particle-steps = own relaxation + the
+    longest branch's growth / branches, wall = the sample's mean (its sum is kept)."""
+    shared = {s.run_id for s in specs if s.shared_phi_end is not None}
+    groups: dict[tuple, list[dict]] = {}
+    for rec in rows:
+        if rec["run_id"] in shared:
+            key = (rec["variant"], rec["rho"], rec["n_particles"], rec["seed"])
+            groups.setdefault(key, []).append(rec)
+    for g in groups.values():
+        n = g[0]["n_particles"]
+        growth = max(r["steps_growth"] for r in g) * n / len(g)
+        wall = float(np.mean([r["wall_seconds"] for r in g]))
+        for r in g:
+            r["particle_steps"] = r["particle_steps"] - r["steps_growth"] * n + growth
+            r["wall_seconds"] = wall
 
 
 def phi_c_by_pressure(scenes: pd.DataFrame, max_delta_phi: float = 1e-2) -> pd.DataFrame:
