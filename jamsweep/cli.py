@@ -202,7 +202,7 @@ def _execute_all(
         TimeRemainingColumn,
     )
 
-    from jamsweep.runner import execute_task, task_cost, tasks
+    from jamsweep.runner import execute_task, run_line, task_cost, tasks
 
     texts = {spec.run_id: text for spec, text in todo}
     work = sorted(tasks([spec for spec, _ in todo]), key=lambda t: -task_cost(t))  # long first
@@ -223,26 +223,30 @@ def _execute_all(
         Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
     ):
         task = bar.add_task(label, total=len(todo), failed=0)
+        lines = not sys.stderr.isatty()
+        # a shared path's task can take hours: its worker logs each run as it ends (loky workers
+        # share our stderr; dask workers log elsewhere, so then we log them after the task)
+        in_worker = lines and backend == "loky"
         results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
             delayed(execute_task)(
-                t, out, {s.run_id: texts[s.run_id] for s in t}, every, deadline, force
+                t,
+                out,
+                {s.run_id: texts[s.run_id] for s in t},
+                every,
+                deadline,
+                force,
+                echo=in_worker and len(t) > 1,
             )
             for t in work
         )
-        for row in (row for task_rows in results for row in task_rows):
-            rows.append(row)
-            n_failed = sum(r["status"] == "failed" for r in rows)
-            bar.update(task, advance=1, failed=n_failed)
-            if not sys.stderr.isatty():
-                resumed = (
-                    "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
-                )
-                typer.echo(
-                    f"[{len(rows)}/{len(todo)}] {row['run_id']} rho={row['rho']} "
-                    f"phi={row['phi']} seed={row['seed']}: {row['stop_reason']} "
-                    f"({row['wall_seconds']:.1f} s{resumed})",
-                    err=True,
-                )
+        for task_rows in results:
+            logged = in_worker and len(task_rows) > 1
+            for row in task_rows:
+                rows.append(row)
+                n_failed = sum(r["status"] == "failed" for r in rows)
+                bar.update(task, advance=1, failed=n_failed)
+                if lines and not logged:
+                    typer.echo(f"[{len(rows)}/{len(todo)}] {run_line(row)}", err=True)
     return rows
 
 

@@ -146,19 +146,34 @@ def execute_task(
     checkpoint_every: float = 600.0,
     deadline: float | None = None,
     force: bool = False,
+    echo: bool = False,
 ) -> list[dict]:
     """execute() each run of a task (runner.tasks) in order; shared-growth runs share one path,
     grown only as far as the first run that needs it (a run resumed from its checkpoint, or
-    already complete, needs none). `config_yaml` may map run ids to texts."""
+    already complete, needs none). `config_yaml` may map run ids to texts. `echo`: a line on
+    stderr as each run ends."""
     from jamsweep.shared import lazy_start
 
     paths: dict = {}  # this task's growth path, built on first use
     rows = []
-    for spec in task:
+    for k, spec in enumerate(task, 1):
         text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
         start = None if spec.shared_phi_end is None else lazy_start(spec, paths)
         rows.append(execute(spec, directory, text, checkpoint_every, deadline, force, start))
+        if echo:
+            print(
+                f"[{k}/{len(task)} of its path] {run_line(rows[-1])}", file=sys.stderr, flush=True
+            )
     return rows
+
+
+def run_line(row: dict) -> str:
+    """One log line for an executed run (execute's row)."""
+    resumed = "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
+    return (
+        f"{row['run_id']} rho={row['rho']} phi={row['phi']} seed={row['seed']}: "
+        f"{row['stop_reason']} ({row['wall_seconds']:.1f} s{resumed})"
+    )
 
 
 def execute(
