@@ -4,8 +4,9 @@
     python benchmarks/bisection.py --n 1024 --seeds 1 2 3 --resolution 1e-4
 
 The bracket is the nominal phi_c of the laptop campaign +- 0.005 (jamsweep.accuracy), phi_end
-its top. Relax settings compared: the default hybrid (16 t_u damped, FIRE to 1e-10) and a
-cheaper verdict (3 t_u damped, FIRE to 1e-6, at most 2e5 FIRE steps). Prints one row per
+its top. Relax settings compared: the default hybrid (16 t_u damped, FIRE to 1e-10), a
+cheaper verdict (3 t_u damped, FIRE to 1e-6, at most 2e5 FIRE steps) and FIRE alone (another
+basin: the bench's FIRE rows). Prints one row per
 (setting, seed) and the medians; the issue's target is <= 6 s per sample to 1e-4 at N = 1024.
 """
 
@@ -23,6 +24,7 @@ SETTINGS = {
         "force_tolerance": 1e-6,
         "fire_max_steps": 200_000,
     },
+    "fire only, tol 1e-6": {"method": "fire", "force_tolerance": 1e-6},  # no damped phase
 }
 
 

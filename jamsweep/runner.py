@@ -108,6 +108,7 @@ def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
         stop_reason=reason,
         message=res.message if res is not None else "",
         steps=res.steps_growth + res.steps_relax + res.steps_fire if res is not None else 0,
+        steps_growth=res.steps_growth if res is not None else 0,
         wall_seconds=round(res.wall_seconds, 3) if res is not None else 0.0,
         pressure=f.get("pressure"),
         z_all=2 * f["contacts"] / spec.n_particles if "contacts" in f else None,
