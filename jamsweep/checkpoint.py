@@ -68,6 +68,16 @@ class Checkpointer:
         except ValueError:  # not the main thread (e.g. a threading back-end): no handlers
             return {}
 
+    @staticmethod
+    def restore_signal_handlers(old: dict) -> None:
+        """Put back the handlers install_signal_handlers replaced, except the default one once a
+        stop was requested: a worker told to stop may get the signal twice (from the process
+        group and passed on by the parent), and the second must not kill it between runs.
+        loky stops its workers with SIGKILL, so keeping our handler never keeps one alive."""
+        for sig, handler in old.items():
+            if not (STOP["requested"] and handler == signal.SIG_DFL):
+                signal.signal(sig, handler)
+
     # -- writing ----------------------------------------------------------------------------
     def at_chunk_end(self, scene: Scene, st: State) -> None:
         now = time.monotonic()

@@ -122,7 +122,7 @@ def _stop_on_signals():
         if STOP["requested"] and signum == signal.SIGINT:
             raise KeyboardInterrupt
         if not STOP["requested"]:
-            for pid in _loky_workers():  # a second copy, if the group got it, is harmless
+            for pid in _loky_workers():  # a second copy is harmless (restore_signal_handlers)
                 with contextlib.suppress(ProcessLookupError):
                     os.kill(pid, signum)
         STOP["requested"] = True

@@ -373,7 +373,13 @@ class Scene:
         start: Start | Callable[[], Start] | None = None,
     ):
         """With `start` (or a function giving it, called only if there is no checkpoint to
-        resume: a shared path grows only when needed) the scene only relaxes, from there."""
+        resume: a shared path grows only when needed) the scene only relaxes, from there. A
+        shared-growth spec without one grows its own path to the branch point
+        (runner.execute_task shares one path between the runs of a sample)."""
+        if start is None and spec.shared_phi_end is not None:
+            from jamsweep.shared import lazy_start
+
+            start = lazy_start(spec, {})
         self.spec = spec
         self.start = start
         self.progress = progress
@@ -673,13 +679,7 @@ class Scene:
 
 
 def run_scene(spec: RunSpec, progress: Callable[[str, float], None] | None = None) -> SceneResult:
-    """Run one scene end to end (the entry point for the tests and the benchmarks). A
-    shared-growth run alone grows its path to the branch point first (runner.execute_task
-    shares one path between the runs of a sample)."""
-    if spec.shared_phi_end is not None:
-        from jamsweep.shared import lazy_start
-
-        return Scene(spec, progress, start=lazy_start(spec, {})).run()
+    """Run one scene end to end (the entry point for the tests and the benchmarks)."""
     return Scene(spec, progress).run()
 
 

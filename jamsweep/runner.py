@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import fcntl
 import os
-import signal
 import sys
 import time
 from collections.abc import Iterator
@@ -192,12 +191,7 @@ def execute(
     by a signal or at the wall-clock `deadline`, a time.time() value, leaving a checkpoint);
     'not started' (a stop was requested or the deadline had passed); 'locked' (another process
     holds it); 'write error' (a result could not be written); 'error' (anything else). It never
-    raises, so one bad run never stops the others. `start`: protocol.Scene's (shared growth);
-    a shared-growth spec without one grows its own path (protocol.run_scene)."""
-    if start is None and spec.shared_phi_end is not None:
-        from jamsweep.shared import lazy_start
-
-        start = lazy_start(spec, {})
+    raises, so one bad run never stops the others. `start`: protocol.Scene's (shared growth)."""
     try:
         return _execute(
             spec, Path(directory), config_yaml, checkpoint_every, deadline, force, start
@@ -252,8 +246,7 @@ def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force, st
                 return row
             cp.remove()
         finally:
-            for sig, handler in old_handlers.items():
-                signal.signal(sig, handler)
+            cp.restore_signal_handlers(old_handlers)
     row = _row(spec, res.status, res.stop_reason, res)
     row["resumed_at"] = scene.resumed_at
     if note:
