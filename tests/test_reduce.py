@@ -173,3 +173,32 @@ def test_reduce_bad_options_are_clear_errors(campaign, args, message):
     out, _ = campaign
     res = CliRunner().invoke(app, ["reduce", str(out), *args])
     assert res.exit_code == 2 and message in res.output
+
+
+def test_readings_script_reproduces_reduce_on_our_reading(campaign, tmp_path):
+    """benchmarks/readings.py over a reduced campaign: every reading has a row, and our own
+    reading (all Delaunay edges, sigma_L) gives reduce's <delta>_G slope exactly."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from jamsweep import readings
+
+    out, _ = campaign
+    script = Path(__file__).parents[1] / "benchmarks" / "readings.py"
+    md = tmp_path / "readings.md"
+    done = subprocess.run([sys.executable, str(script), str(out), "--out", str(md)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    text = md.read_text()
+    fits = json.loads((out / "tables" / "fits.json").read_text())
+    slope = fits["delta_g"]["1.4"]
+    row = next(line for line in text.splitlines() if line.startswith("| all edges (ours) |"))
+    assert row.split("|")[2].strip() == f"{slope['slope']:.3f} ± {slope['slope_stderr']:.3f}"
+    pos, diam, L = random_disks(50, 0.5, 1.4, seed=1)
+    for name in readings.delta_g_readings(pos, diam, L, 1.4):
+        assert f"| {name} |" in text
+    assert "| **report** |" in text and "network, f / <f> per run (ours)" in text
+    missing = subprocess.run([sys.executable, str(script), str(tmp_path / "nothing")],
+                             capture_output=True, text=True)
+    assert missing.returncode != 0 and "jamsweep reduce" in missing.stderr

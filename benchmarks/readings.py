@@ -1,0 +1,105 @@
+"""Readings of the report's <delta>_G and P(f*) definitions over a reduced campaign's run files.
+
+    jamsweep reduce results/laptop                  # first: the run table with delta_phi
+    python benchmarks/readings.py results/laptop    # -> docs/reproduction/readings.md
+
+<delta>_G: each reading of jamsweep.readings.delta_g_readings on every unjammed run with
+Delta phi < -0.01 (fit.delta_g_below's runs), and the slope of a straight line through them per
+rho (report: 0.357). P(f*): each reading of jamsweep.readings.force_samples on the jammed runs of
+rho = 1.4 with 0 < Delta phi < 0.1 (reduce's collapse range), Eq. 15 fitted at three bin widths,
+beside the report's parameters. Nothing is re-run: only /final states are read.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from jamsweep import forcefit, readings
+from jamsweep.files import write_text_atomic
+from jamsweep.store import read_final, run_path
+
+ROOT = Path(__file__).resolve().parent.parent
+FAR_BELOW = 0.01  # as fit.delta_g_below
+REPORT_SLOPE = 0.357
+FORCE_RHO = 1.4  # the report gives Eq. 15's parameters at rho = 1.4 only
+
+
+def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
+    below = runs[(runs["jammed"] == 0) & (runs["delta_phi"] < -FAR_BELOW)]
+    rows = []
+    for r in below.itertuples():
+        st = read_final(run_path(directory, r.run_id))
+        vals = readings.delta_g_readings(st["positions"], st["diameters"], st["box_length"], r.rho)
+        rows += [dict(rho=r.rho, phi=r.phi, reading=k, value=v) for k, v in vals.items()]
+    values = pd.DataFrame(rows)
+    out = []
+    for (reading, rho), g in values.groupby(["reading", "rho"], sort=False):
+        (slope, _), cov = np.polyfit(g["phi"], g["value"], 1, cov=True)
+        out.append(dict(reading=reading, rho=rho, slope=slope, stderr=np.sqrt(cov[0, 0]),
+                        n_runs=len(g)))
+    return pd.DataFrame(out)
+
+
+def force_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
+    keep = (runs["jammed"] == 1) & (runs["delta_phi"] > 0) & (runs["delta_phi"] < 0.1)
+    keep &= np.isclose(runs["rho"], FORCE_RHO)
+    samples = []
+    for r in runs[keep].itertuples():
+        st = read_final(run_path(directory, r.run_id))
+        samples.append(readings.force_samples(st["positions"], st["diameters"],
+                                              st["box_length"], st["k_n"]))
+    table = pd.DataFrame(readings.force_reading_fits(samples))
+    table["n_runs"] = len(samples)
+    return table
+
+
+def markdown(dg: pd.DataFrame, forces: pd.DataFrame, directory: Path) -> str:
+    rhos = sorted(dg["rho"].unique())
+    lines = [f"# Readings of the report's definitions over `{directory}`", "",
+             f"Command: `python benchmarks/readings.py {directory}`.", "",
+             f"## d<δ>_G/dφ below φ_c (unjammed runs with Δφ < −{FAR_BELOW}; report {REPORT_SLOPE})",
+             "", "| reading | " + " | ".join(f"ρ = {r:g}" for r in rhos) + " |",
+             "|---|" + "---|" * len(rhos)]
+    for reading, g in dg.groupby("reading", sort=False):
+        cells = [f"{s:.3f} ± {e:.3f}" for s, e in zip(g["slope"], g["stderr"], strict=True)]
+        lines.append(f"| {reading} | " + " | ".join(cells) + " |")
+    n = int(dg["n_runs"].sum() / dg["reading"].nunique())
+    lines += ["", f"{n} runs in all.", "",
+              f"## P(f*), Eq. 15 at ρ = {FORCE_RHO:g} "
+              f"({int(forces['n_runs'].iloc[0])} jammed runs, 0 < Δφ < 0.1)", ""]
+    params = list(forcefit.PARAMS)
+    at = [c for c in forces.columns if c.startswith("P(")]
+    head = ["reading", "bin width"] + params + at
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rep = forcefit.REPORT_FORCE_FIT
+    rep_curve = [forcefit.force_law(float(c[2:-1]), *rep.values()) for c in at]
+    lines.append("| **report** | | " + " | ".join(f"{rep[p]:.3f}" for p in params) + " | "
+                 + " | ".join(f"{v:.3f}" for v in rep_curve) + " |")
+    for r in forces.to_dict("records"):
+        lines.append(f"| {r['reading']} | {r['bin_width']:g} | "
+                     + " | ".join(f"{r[p]:.3f}" for p in params) + " | "
+                     + " | ".join(f"{r[c]:.3f}" for c in at) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("directory", type=Path, help="a reduced campaign directory")
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "reproduction" / "readings.md")
+    args = ap.parse_args()
+    runs_csv = args.directory / "tables" / "runs.csv"
+    if not runs_csv.exists():
+        raise SystemExit(f"error: {runs_csv} not found: run `jamsweep reduce {args.directory}`")
+    runs = pd.read_csv(runs_csv)
+    text = markdown(delta_g_table(args.directory, runs), force_table(args.directory, runs),
+                    args.directory)
+    write_text_atomic(args.out, text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,14 @@
+# Is hybrid in the damped basin at small eta_n? (docs/reproduction.md) The report's relaxation: damped MD to K_p < 1e-10 (capped at 500 t_u = 50 damping times).
+#   jamsweep run campaigns/basin-eta/eta-0.1-damped.yaml
+#   python benchmarks/protocols.py results/basin-eta/eta-0.1-damped results/basin-eta/eta-0.1-hybrid results/basin-eta/eta-0.1-scaled
+# Jammed points a little above phi_c at eta_n = 0.1 (rho 1.4, three samples); every setting not
+# named here is the report's.
+name: basin-eta-0.1-damped
+output: results/basin-eta/eta-0.1-damped
+system: {n_particles: 1024}
+grid:
+  rho: [1.4]
+  phi: [0.850, 0.855, 0.860, 0.870]
+  seeds: [1, 2, 3]
+contact: {eta_n: 0.1}
+relax: {method: damped}

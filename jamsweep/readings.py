@@ -1,0 +1,98 @@
+"""Candidate readings of the report's <delta>_G and P(f*) definitions, over stored static states.
+
+The report (Sec. IV B and D) leaves open which Delaunay edges enter <delta>_G, in which length
+unit, and how f* and its density are normalised. Each reading here is a few lines over a run's
+/final state, so every candidate is computed from the same files (docs/reproduction.md):
+
+- `delta_g_readings`: one number per reading of <delta>_G for one state;
+- `force_samples`: the forces of one state under each reading of which contacts count and what
+  f is divided by; `force_reading_fits` fits Eq. 15 to them pooled over runs, at several bin
+  widths of the density.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from jamsweep import forcefit, observables
+
+# the report's "mean value of r_i + r_j" of Sec. IV C, (3/2 + 1/rho) l_u (PHYSICS.md section 6:
+# it matches no 50:50 pair average; tried here as a length unit all the same)
+REPORT_SCALE = "report (3/2 + 1/rho)"
+FIRST_SHELL_XI = 1.25  # first-shell edges: xi = |x_ij| / (r_i + r_j) below this
+
+
+def delta_g_readings(positions, diameters, L: float, rho: float) -> dict[str, float]:
+    """<delta>_G of one state under each candidate reading (lengths in sigma_L unless named)."""
+    i, j, d = observables.periodic_delaunay_edges(positions, L)
+    r = 0.5 * np.asarray(diameters, float)
+    s = r[i] + r[j]
+    delta = s - d
+    contact = delta > 0
+    virtual = ~contact
+    mean_all = float(delta.mean())
+    mean_contacts = float(delta[contact].mean()) if contact.any() else 0.0
+    mean_virtual = float(delta[virtual].mean()) if virtual.any() else 0.0
+    shell = d / s < FIRST_SHELL_XI
+    return {
+        "all edges (ours)": mean_all,
+        "virtual edges only": mean_virtual,
+        "contacts only": mean_contacts,
+        "mean over contacts + mean over virtual edges": mean_contacts + mean_virtual,
+        f"first-shell edges (xi < {FIRST_SHELL_XI})": float(delta[shell].mean()),
+        "all edges / mean diameter (1 + 1/rho)/2": mean_all / (0.5 * (1.0 + 1.0 / rho)),
+        "all edges / sigma_S": mean_all * rho,
+        f"all edges / {REPORT_SCALE}": mean_all / (1.5 + 1.0 / rho),
+        "per edge delta_ij / (r_i + r_j)": float((delta / s).mean()),
+    }
+
+
+def _pair_types(diameters, i, j) -> np.ndarray:
+    """0 = S-S, 1 = L-S, 2 = L-L for each contact (large: the larger of the two diameters)."""
+    big = np.asarray(diameters) > 0.5 * (np.max(diameters) + np.min(diameters))
+    return big[i].astype(int) + big[j].astype(int)
+
+
+def force_samples(positions, diameters, L: float, k_n: float) -> dict[str, np.ndarray]:
+    """Scaled forces f* of one state under each reading of what P(f*) is taken over."""
+    c = observables.find_contacts(positions, diameters, L)
+    f = k_n * c.overlap
+    nr = observables.remove_rattlers(c)
+    live = nr[c.i] & nr[c.j]
+    types = _pair_types(diameters, c.i, c.j)
+    fl, tl = f[live], types[live]
+    if fl.size == 0:
+        return {}
+    by_type = np.empty_like(fl)
+    for t in (0, 1, 2):
+        m = tl == t
+        if m.any():
+            by_type[m] = fl[m] / fl[m].mean()
+    return {
+        "network, f / <f> per run (ours)": fl / fl.mean(),
+        "all contacts with rattlers, f / <f> per run": f / f.mean(),
+        "network, f / <f> per run and pair type": by_type,
+        "network, f / k_n (unscaled, pooled)": fl / k_n,  # scaled later by the pooled mean
+    }
+
+
+def force_reading_fits(
+    samples: list[dict[str, np.ndarray]], bin_widths=(0.1, 0.05, 0.025), f_max: float = 4.0
+) -> list[dict]:
+    """Eq. 15 fitted to each reading's forces pooled over runs, at each bin width of the
+    density (0.1 = 40 bins to f* = 4, reduce's). The unscaled reading is divided by its pooled
+    mean here: one <f> over all runs, not one per run."""
+    rows = []
+    names = dict.fromkeys(k for s in samples for k in s)
+    for name in names:
+        pooled = np.concatenate([s[name] for s in samples if name in s])
+        if "unscaled" in name:
+            pooled = pooled / pooled.mean()
+        for w in bin_widths:
+            bins = int(round(f_max / w))
+            fit = forcefit.force_fit(pooled, bins=bins, f_max=f_max)
+            row = dict(reading=name, bin_width=w, n_forces=int(pooled.size))
+            row |= {k: fit[k]["value"] for k in forcefit.PARAMS}
+            row |= {f"P({f})": v["ours"] for f, v in fit["curve"].items()}
+            rows.append(row)
+    return rows

@@ -1,0 +1,127 @@
+"""The protocol map: phi_c per setting against the report's Eq. 8, and the control parameter.
+
+Pure functions over per-sample phi_c tables (`jamsweep bisect`'s bisect.csv, or reduce's
+samples.csv) and campaign configs; benchmarks/protocol_map.py runs the campaigns and writes
+docs/reproduction/protocol-map.md with these.
+
+The dynamics of Eq. 1 with growth Eq. 2 has two dimensionless rates once lengths are in sigma_L
+and masses in m_L: the growth rate per damping time, Gamma = g_r m_u / eta_n, and per elastic
+time, g_r sqrt(m_u / k_n). Their ratio sets the restitution e (Eq. 6). The report's numbers give
+Gamma = 0.04 and e = 0.948-0.978.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from jamsweep import fit, units
+from jamsweep.config import Config
+
+RHO_PAIR = (1.4, 2.4)  # the two size ratios of every protocol-map campaign
+SIGMA_OK = 2.0  # |phi_c - Eq. 8| within this many standard errors counts as a match
+
+
+def eq8(rho, w1: float = fit.REPORT["w1"], w2: float = fit.REPORT["w2"]):
+    """phi_c of the report's weighted-sum model (Eqs. 7-8); the report's weights by default."""
+    return w1 * fit.phi_1(rho) + w2 * fit.PHI_2
+
+
+def setting(cfg: Config) -> dict:
+    """The physical settings of a campaign and its dimensionless rates."""
+    c, g = cfg.contact, cfg.growth
+    e = [
+        units.restitution(c.k_n, c.eta_n, units.pair_mass(rho, p))
+        for rho in cfg.grid.rho_values()
+        for p in units.PAIR_TYPES
+    ]
+    return dict(
+        eta_n=c.eta_n,
+        k_n=c.k_n,
+        growth_rate=g.rate,
+        initial_fraction=g.initial_fraction,
+        init=g.init,
+        relax_method=cfg.relax.method,
+        damped_time=cfg.relax.damped_time,
+        e_min=min(e),
+        e_max=max(e),
+        # m_u = 1 in code units: growth per damping time and per elastic time
+        gamma=g.rate / c.eta_n if c.eta_n > 0 else math.inf,
+        gamma_elastic=g.rate / math.sqrt(c.k_n),
+    )
+
+
+def per_rho(samples: pd.DataFrame) -> pd.DataFrame:
+    """Mean phi_c per rho with its standard error (fit.phi_c_per_rho) and the distance from
+    Eq. 8 in standard errors."""
+    out = fit.phi_c_per_rho(samples)
+    out["eq8"] = eq8(out["rho"].to_numpy())
+    out["sigmas_from_eq8"] = (out["phi_c"] - out["eq8"]) / out["stderr"]
+    return out
+
+
+def verdict(rows: pd.DataFrame) -> str:
+    """Against Eq. 8 at each rho in `rows` (a per_rho table): all within SIGMA_OK standard
+    errors reproduces it; otherwise the largest distance is quoted."""
+    if rows.empty:
+        return "no phi_c"
+    z = rows["sigmas_from_eq8"].to_numpy()
+    if np.all(np.abs(z) <= SIGMA_OK):
+        return "reproduces Eq. 8"
+    worst = rows.iloc[int(np.argmax(np.abs(z)))]
+    close = int(np.sum(np.abs(z) <= SIGMA_OK))
+    part = f"matches at {close} of {len(z)} rho; " if close else ""
+    return (
+        f"{part}ruled out: {worst['phi_c'] - worst['eq8']:+.4f} "
+        f"({z[np.argmax(np.abs(z))]:+.1f} sigma) at rho = {worst['rho']:g}"
+    )
+
+
+def summarise(name: str, samples: pd.DataFrame) -> dict:
+    """One row of the verdict table: phi_c per rho, implied Eq. 8 weights, verdict."""
+    rows = per_rho(samples)
+    out: dict = {"setting": name, "n_samples": int(rows["n_samples"].sum()) if len(rows) else 0}
+    for r in rows.itertuples():
+        out[f"phi_c({r.rho:g})"] = r.phi_c
+        out[f"stderr({r.rho:g})"] = r.stderr
+    w = fit.weighted_sum(rows)
+    for k in ("w1", "w2"):
+        out[k] = w.get(k, math.nan)
+        out[f"{k}_stderr"] = w.get(f"{k}_stderr", math.nan)
+    out["verdict"] = verdict(rows)
+    return out
+
+
+def first_jammed_on_grid(samples: pd.DataFrame, step: float, midpoint: bool = False):
+    """Per-sample phi_c read as the first jammed point of a phi grid with spacing `step`
+    (grid points at multiples of it, as 0.80, 0.81, ... for 0.01), assuming every phi above a
+    sample's phi_c is jammed; `midpoint`: the middle of the bracket below it instead. The
+    quantisation is the per-sample standard error, step / sqrt(12)."""
+    out = samples.copy()
+    first = step * np.ceil(out["phi_c"].to_numpy() / step - 1e-9)
+    out["phi_c"] = first - 0.5 * step if midpoint else first
+    out["stderr"] = step / math.sqrt(12.0)
+    return out
+
+
+def trend(points: pd.DataFrame, x: str = "gamma") -> dict:
+    """phi_c = a + b log10(x) per rho by weighted least squares: b, its error, and the x at
+    which the line meets Eq. 8 (the control parameter the report's phi_c would need)."""
+    out = {}
+    for rho, g in points.groupby("rho"):
+        if len(g) < 3:
+            continue
+        lx = np.log10(g[x].to_numpy())
+        (b, a), cov = np.polyfit(lx, g["phi_c"], 1, w=1.0 / g["stderr"].to_numpy(), cov="unscaled")
+        target = float(eq8(rho))
+        out[f"{rho:g}"] = dict(
+            slope_per_decade=float(b),
+            slope_stderr=float(math.sqrt(cov[0, 0])),
+            intercept=float(a),
+            x_at_eq8=float(10 ** ((target - a) / b)) if b != 0 else math.nan,
+            eq8=target,
+            n_points=int(len(g)),
+        )
+    return out
