@@ -27,6 +27,7 @@ import pandas as pd
 
 from jamsweep import reproduction
 from jamsweep.config import load_config
+from jamsweep.files import write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "campaigns" / "protocol-map"
@@ -34,31 +35,36 @@ SAVED = ROOT / "docs" / "reproduction" / "protocol-map"
 RESOLUTION = "2e-4"
 
 
-def campaign_names() -> list[str]:
-    return sorted(p.stem for p in CAMPAIGNS.glob("*.yaml"))
+def campaign_names(campaigns: Path = CAMPAIGNS) -> list[str]:
+    return sorted(p.stem for p in campaigns.glob("*.yaml"))
 
 
-def run(names: list[str], jobs: int) -> None:
-    SAVED.mkdir(parents=True, exist_ok=True)
+def run(names: list[str], jobs: int, campaigns: Path = CAMPAIGNS, saved: Path = SAVED) -> int:
+    """Bisect each campaign not saved yet; the number that failed."""
+    saved.mkdir(parents=True, exist_ok=True)
     jamsweep = Path(sys.executable).with_name("jamsweep")
-    for name in names or campaign_names():
-        if (SAVED / f"{name}.csv").exists():
+    failed = 0
+    for name in names or campaign_names(campaigns):
+        if (saved / f"{name}.csv").exists():
             print(f"{name}: saved, skipped", flush=True)
             continue
-        cfg = (CAMPAIGNS / f"{name}.yaml").relative_to(ROOT)
+        path = campaigns / f"{name}.yaml"
+        cfg = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
         t0 = time.perf_counter()
         cmd = [str(jamsweep), "bisect", str(cfg), "--resolution", RESOLUTION, "-j", str(jobs)]
         done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
         wall = time.perf_counter() - t0
         if done.returncode != 0:
             print(f"{name}: failed (exit {done.returncode})\n{done.stderr}", flush=True)
+            failed += 1
             continue
-        out = ROOT / "results" / "protocol-map" / name
-        shutil.copyfile(out / "bisect.csv", SAVED / f"{name}.csv")
-        shutil.copyfile(out / "bisect-evaluations.csv", SAVED / f"{name}-evaluations.csv")
+        out = ROOT / load_config(path).output
+        shutil.copyfile(out / "bisect.csv", saved / f"{name}.csv")
+        shutil.copyfile(out / "bisect-evaluations.csv", saved / f"{name}-evaluations.csv")
         shown = " ".join(["jamsweep", *cmd[1:]])
-        (SAVED / f"{name}.txt").write_text(f"$ {shown}\n{done.stdout}wall {wall:.0f} s\n")
+        write_text_atomic(saved / f"{name}.txt", f"$ {shown}\n{done.stdout}wall {wall:.0f} s\n")
         print(f"{name}: {wall:.0f} s", flush=True)
+    return failed
 
 
 AXES = {"eta": "dissipation", "growth": "growth rate", "kn": "stiffness", "init": "initial state"}
@@ -85,7 +91,8 @@ def collect() -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
         cfg = load_config(CAMPAIGNS / f"{name}.yaml")
         pair = s[s["rho"].isin(reproduction.RHO_PAIR)]  # every setting on the same two rho
         rows.append(dict(axis=axis_of(name)) | reproduction.setting(cfg)
-                    | reproduction.summarise(name, pair) | dict(notes=int(s["note"].notna().sum())))
+                    | reproduction.summarise(name, pair) | dict(notes=int(s["note"].notna().sum()),
+                           core_hours=float(s["wall_seconds"].sum()) / 3600, bisected=len(s)))
     return pd.DataFrame(rows), samples
 
 
@@ -123,15 +130,18 @@ def _fmt(v, se) -> str:
 
 def markdown(table: pd.DataFrame, rhos=reproduction.RHO_PAIR) -> str:
     head = ["setting", "axis", "η_n", "k_n", "g_r", "f", "init", "e", "Γ = g_r m/η_n"]
-    head += [f"φ_c({r:g})" for r in rhos] + ["w1", "w2", "verdict vs Eq. 8"]
+    head += [f"φ_c({r:g})" for r in rhos] + ["w1", "w2", "verdict vs Eq. 8", "core-h"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in table.to_dict("records"):
         cells = [r["setting"], r.get("axis", ""), f"{r['eta_n']:g}", f"{r['k_n']:g}",
                  f"{r['growth_rate']:g}", f"{r['initial_fraction']:g}", r["init"],
                  f"{r['e_min']:.3f}–{r['e_max']:.3f}", f"{r['gamma']:.3g}"]
         cells += [_fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos]
-        cells += [_fmt(r["w1"], r["w1_stderr"]), _fmt(r["w2"], r["w2_stderr"]), r["verdict"]]
+        cells += [_fmt(r["w1"], r["w1_stderr"]), _fmt(r["w2"], r["w2_stderr"]), r["verdict"],
+                  f"{r['core_hours']:.2f}"]
         lines.append("| " + " | ".join(cells) + " |")
+    lines.append(f"\nTotal: {table['core_hours'].sum():.2f} core-hours (summed per-sample bisection "
+                 f"wall times of all {int(table['bisected'].sum())} samples).")
     return "\n".join(lines)
 
 
@@ -192,7 +202,7 @@ def plot(points: pd.DataFrame, trends: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def table(laptop_dir: Path | None) -> None:
+def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
     rows, samples = collect()
     if rows.empty:
         sys.exit("no saved tables: run `python benchmarks/protocol_map.py run` first")
@@ -218,11 +228,11 @@ def table(laptop_dir: Path | None) -> None:
                      f"decade over {t['n_points']} settings; Eq. 8 ({t['eq8']:.4f}) at Γ ≈ "
                      f"{t['x_at_eq8']:.3g}")
     text = "\n".join(parts) + "\n"
-    (SAVED.parent / "protocol-map.md").write_text(text)
-    rows.to_csv(SAVED.parent / "protocol-map.csv", index=False)
-    points.to_csv(SAVED.parent / "protocol-map-points.csv", index=False)
-    plot(points, trends, SAVED.parent / "protocol-map.png")
-    print(text)
+    write_text_atomic(out / "protocol-map.md", text)
+    write_text_atomic(out / "protocol-map.csv", rows.to_csv(index=False))
+    write_text_atomic(out / "protocol-map-points.csv", points.to_csv(index=False))
+    plot(points, trends, out / "protocol-map.png")
+    return text
 
 
 def main() -> None:
@@ -231,13 +241,16 @@ def main() -> None:
     r = sub.add_parser("run", help="bisect every campaign not yet saved")
     r.add_argument("names", nargs="*", help="campaign names (default: all)")
     r.add_argument("-j", "--jobs", type=int, default=0, help="worker processes (0 = all)")
+    r.add_argument("--campaigns", type=Path, default=CAMPAIGNS, help="folder of campaign files")
+    r.add_argument("--saved", type=Path, default=SAVED, help="where the tables are saved")
     t = sub.add_parser("table", help="verdict table and figure from the saved tables")
     t.add_argument("--laptop", type=Path, help="a reduced laptop campaign: adds the p -> 0 row")
+    t.add_argument("--out", type=Path, default=SAVED.parent, help="where the table and figure go")
     args = ap.parse_args()
     if args.command == "run":
-        run(args.names, args.jobs)
+        sys.exit(1 if run(args.names, args.jobs, args.campaigns, args.saved) else 0)
     else:
-        table(args.laptop)
+        print(table(args.laptop, args.out))
 
 
 if __name__ == "__main__":

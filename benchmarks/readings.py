@@ -7,7 +7,8 @@
 Delta phi < -0.01 (fit.delta_g_below's runs), and the slope of a straight line through them per
 rho (report: 0.357). P(f*): each reading of jamsweep.readings.force_samples on the jammed runs of
 rho = 1.4 with 0 < Delta phi < 0.1 (reduce's collapse range), Eq. 15 fitted at three bin widths,
-beside the report's parameters. Nothing is re-run: only /final states are read.
+beside the report's parameters. Exponents: fit.power_laws over other windows and phi_c
+references than reduce's. Nothing is re-run: only /final states and the run table are read.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamsweep import forcefit, readings
+from jamsweep import fit, forcefit, readings
 from jamsweep.files import write_text_atomic
 from jamsweep.store import read_final, run_path
 
@@ -57,7 +58,33 @@ def force_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
-def markdown(dg: pd.DataFrame, forces: pd.DataFrame, directory: Path) -> str:
+def exponent_windows(runs: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """The runs each reading of the power-law fits (Eqs. 9-12, 14) uses. g_plus is reduce's:
+    bin width 0.25 <delta>/s, resolved runs only."""
+    g = runs.assign(g_plus=runs["g_plus_r0.25"].where(runs["g_plus_resolved"] == 1))
+    per_rho = g.groupby("rho")["phi_c"].transform("mean")
+    return {
+        "ours: 0 < Δφ ≤ 0.1, p N²/k_n > 10, per-sample φ_c": fit.scaling_window(g),
+        "Δφ ≤ 0.03": fit.scaling_window(g, max_delta_phi=0.03),
+        "Δφ ≥ 3e-3 (away from the per-sample φ_c error)": fit.scaling_window(
+            g[g["delta_phi"] >= 3e-3]),
+        "ρ ≤ 1.8 (the report's Fig. 4 has 1.2 ≤ ρ ≤ 2.2)": fit.scaling_window(g[g["rho"] <= 1.8]),
+        "Δφ from the per-ρ mean φ_c": fit.scaling_window(g.assign(delta_phi=g["phi"] - per_rho)),
+    }
+
+
+def exponent_table(runs: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for name, window in exponent_windows(runs).items():
+        laws = fit.power_laws(window)["exponents"]
+        row = dict(reading=name, n_runs=len(window))
+        for k, v in laws.items():
+            row[k], row[f"{k}_stderr"] = v["value"], v["stderr"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def markdown(dg: pd.DataFrame, forces: pd.DataFrame, exps: pd.DataFrame, directory: Path) -> str:
     rhos = sorted(dg["rho"].unique())
     lines = [f"# Readings of the report's definitions over `{directory}`", "",
              f"Command: `python benchmarks/readings.py {directory}`.", "",
@@ -83,6 +110,13 @@ def markdown(dg: pd.DataFrame, forces: pd.DataFrame, directory: Path) -> str:
         lines.append(f"| {r['reading']} | {r['bin_width']:g} | "
                      + " | ".join(f"{r[p]:.3f}" for p in params) + " | "
                      + " | ".join(f"{r[c]:.3f}" for c in at) + " |")
+    names = list(fit.REPORT_EXPONENTS)
+    lines += ["", "## Exponents (Eqs. 9–12, 14) under readings of the fit", "",
+              "| reading | runs | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names),
+              "| **report** | | " + " | ".join(f"{fit.REPORT_EXPONENTS[k]:g}" for k in names) + " |"]
+    for r in exps.to_dict("records"):
+        lines.append(f"| {r['reading']} | {r['n_runs']} | "
+                     + " | ".join(f"{r[k]:.3f} ± {r[k + '_stderr']:.3f}" for k in names) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -96,7 +130,7 @@ def main() -> None:
         raise SystemExit(f"error: {runs_csv} not found: run `jamsweep reduce {args.directory}`")
     runs = pd.read_csv(runs_csv)
     text = markdown(delta_g_table(args.directory, runs), force_table(args.directory, runs),
-                    args.directory)
+                    exponent_table(runs), args.directory)
     write_text_atomic(args.out, text)
     print(text)
 
