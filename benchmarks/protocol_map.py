@@ -67,6 +67,7 @@ def run(names: list[str], jobs: int, campaigns: Path = CAMPAIGNS, saved: Path = 
     return failed
 
 
+MORE_RHO = "-more-rho"  # NAME-more-rho.yaml: the setting NAME at the other size ratios
 AXES = {"eta": "dissipation", "growth": "growth rate", "kn": "stiffness", "init": "initial state"}
 GRID_STEPS = (0.002, 0.005, 0.01)  # coarse phi grids for the "first jammed point" reading
 
@@ -76,6 +77,8 @@ def axis_of(name: str) -> str:
         return "report's settings"
     if name.endswith("-scaled"):
         return "relax times x m/eta_n"
+    if "-N" in name:
+        return "system size"
     return AXES.get(name.split("-")[0], "combination")
 
 
@@ -88,6 +91,8 @@ def collect() -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
             continue
         s = pd.read_csv(saved)
         samples[name] = s
+        if name.endswith(MORE_RHO):
+            continue  # only in the four-rho rows
         cfg = load_config(CAMPAIGNS / f"{name}.yaml")
         pair = s[s["rho"].isin(reproduction.RHO_PAIR)]  # every setting on the same two rho
         rows.append(dict(axis=axis_of(name)) | reproduction.setting(cfg)
@@ -129,11 +134,11 @@ def _fmt(v, se) -> str:
 
 
 def markdown(table: pd.DataFrame, rhos=reproduction.RHO_PAIR) -> str:
-    head = ["setting", "axis", "η_n", "k_n", "g_r", "f", "init", "e", "Γ = g_r m/η_n"]
+    head = ["setting", "axis", "N", "η_n", "k_n", "g_r", "f", "init", "e", "Γ = g_r m/η_n"]
     head += [f"φ_c({r:g})" for r in rhos] + ["w1", "w2", "verdict vs Eq. 8", "core-h"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in table.to_dict("records"):
-        cells = [r["setting"], r.get("axis", ""), f"{r['eta_n']:g}", f"{r['k_n']:g}",
+        cells = [r["setting"], r.get("axis", ""), str(r["n_particles"]), f"{r['eta_n']:g}", f"{r['k_n']:g}",
                  f"{r['growth_rate']:g}", f"{r['initial_fraction']:g}", r["init"],
                  f"{r['e_min']:.3f}–{r['e_max']:.3f}", f"{r['gamma']:.3g}"]
         cells += [_fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos]
@@ -145,9 +150,9 @@ def markdown(table: pd.DataFrame, rhos=reproduction.RHO_PAIR) -> str:
     return "\n".join(lines)
 
 
-def definitions_markdown(rows: list[dict]) -> str:
+def definitions_markdown(rows: list[dict], first: str = "φ_c definition") -> str:
     rhos = sorted({float(k[6:-1]) for r in rows for k in r if k.startswith("phi_c(")})
-    head = ["φ_c definition"] + [f"φ_c({x:g})" for x in rhos] + ["w1", "w2", "verdict vs Eq. 8"]
+    head = [first] + [f"φ_c({x:g})" for x in rhos] + ["w1", "w2", "verdict vs Eq. 8"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["setting"]]
@@ -188,9 +193,10 @@ def plot(points: pd.DataFrame, trends: dict, path: Path) -> None:
         ax.axhline(reproduction.eq8(rho), color="k", ls="--", lw=1, label="report, Eq. 8")
         t = trends.get(f"{rho:g}")
         if t:
-            x = np.logspace(np.log10(g["gamma"].min()), np.log10(g["gamma"].max()), 50)
-            ax.plot(x, t["intercept"] + t["slope_per_decade"] * np.log10(x), color="0.5", lw=1,
-                    label=f"fit: {t['slope_per_decade']:+.4f} per decade")
+            x = np.logspace(np.log10(g["gamma"].min()), np.log10(g["gamma"].max()), 100)
+            params = (t["phi_low"], t["phi_high"], t["gamma_half"], t["n"])
+            ax.plot(x, reproduction.logistic(x, *params), color="0.5", lw=1,
+                    label=f"logistic fit: Γ → ∞ at {t['phi_high']:.4f}")
         ax.set_xscale("log")
         ax.set_xlabel("Γ = g_r m_u / η_n  (growth per damping time)")
         ax.set_title(f"ρ = {rho:g}, N = 1024, 5 samples each")
@@ -219,14 +225,22 @@ def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
         base = samples["baseline"]
         parts += ["## φ_c definitions on the report's settings", "",
                   definitions_markdown(definition_rows(base, laptop, p0)), ""]
-        base_all = reproduction.summarise("baseline, all four rho", base)
-        parts += [f"Baseline over all four ρ: w1 = {_fmt(base_all['w1'], base_all['w1_stderr'])}, "
-                  f"w2 = {_fmt(base_all['w2'], base_all['w2_stderr'])}.", ""]
-    parts += ["## Control parameter: φ_c = a + b log10 Γ", ""]
+    four = [reproduction.summarise("baseline", samples["baseline"])] if "baseline" in samples else []
+    four += [reproduction.summarise(n[: -len(MORE_RHO)],
+                                    pd.concat([samples[n[: -len(MORE_RHO)]], samples[n]]))
+             for n in samples if n.endswith(MORE_RHO) and n[: -len(MORE_RHO)] in samples]
+    if four:
+        parts += ["## All four ρ", "", definitions_markdown(four, first="setting"), ""]
+    parts += ["## Control parameter: φ_c(Γ) = φ_0 + (φ_∞ − φ_0) / (1 + (Γ_½/Γ)^n)", "",
+              "Over the settings that change only η_n, g_r or k_n (weighted least squares):", ""]
     for rho, t in trends.items():
-        parts.append(f"- ρ = {rho}: b = {t['slope_per_decade']:+.5f} ± {t['slope_stderr']:.5f} per "
-                     f"decade over {t['n_points']} settings; Eq. 8 ({t['eq8']:.4f}) at Γ ≈ "
-                     f"{t['x_at_eq8']:.3g}")
+        parts.append(
+            f"- ρ = {rho}: φ_0 = {t['phi_low']:.4f} ± {t['phi_low_stderr']:.4f}, "
+            f"φ_∞ = {t['phi_high']:.4f} ± {t['phi_high_stderr']:.4f} "
+            f"({t['high_sigmas_from_eq8']:+.1f}σ from Eq. 8, {t['eq8']:.4f}), "
+            f"Γ_½ = {t['gamma_half']:.3g} ± {t['gamma_half_stderr']:.2g}, n = {t['n']:.2f} ± "
+            f"{t['n_stderr']:.2f}; χ² = {t['chi2']:.1f} for {t['dof']} degrees of freedom, "
+            f"{t['n_points']} settings")
     text = "\n".join(parts) + "\n"
     write_text_atomic(out / "protocol-map.md", text)
     write_text_atomic(out / "protocol-map.csv", rows.to_csv(index=False))

@@ -26,7 +26,9 @@ from jamsweep.store import read_final, run_path
 ROOT = Path(__file__).resolve().parent.parent
 FAR_BELOW = 0.01  # as fit.delta_g_below
 REPORT_SLOPE = 0.357
-FORCE_RHO = 1.4  # the report gives Eq. 15's parameters at rho = 1.4 only
+FORCE_RHO = 1.4
+OURS = "all edges (ours)"
+BOX_READING = "all edges, against the φ of the report's box formula sqrt(πN/4φ)"  # the report gives Eq. 15's parameters at rho = 1.4 only
 
 
 def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
@@ -37,12 +39,15 @@ def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
         vals = readings.delta_g_readings(st["positions"], st["diameters"], st["box_length"], r.rho)
         rows += [dict(rho=r.rho, phi=r.phi, reading=k, value=v) for k, v in vals.items()]
     values = pd.DataFrame(rows)
+    ours = values[values["reading"] == OURS]
+    values = pd.concat([values, ours.assign(
+        reading=BOX_READING, phi=readings.report_box_phi(ours["phi"], ours["rho"]))])
     out = []
     for (reading, rho), g in values.groupby(["reading", "rho"], sort=False):
         (slope, _), cov = np.polyfit(g["phi"], g["value"], 1, cov=True)
         out.append(dict(reading=reading, rho=rho, slope=slope, stderr=np.sqrt(cov[0, 0]),
                         n_runs=len(g)))
-    return pd.DataFrame(out)
+    return pd.DataFrame(out).sort_values("rho", kind="stable")
 
 
 def force_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
@@ -84,6 +89,12 @@ def exponent_table(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def report_first_bin(width: float) -> float:
+    """The report's Eq. 15 curve averaged over [0, width) (midpoint rule, 1000 points)."""
+    f = (np.arange(1000) + 0.5) * width / 1000
+    return float(forcefit.force_law(f, *forcefit.REPORT_FORCE_FIT.values()).mean())
+
+
 def markdown(dg: pd.DataFrame, forces: pd.DataFrame, exps: pd.DataFrame, directory: Path) -> str:
     rhos = sorted(dg["rho"].unique())
     lines = [f"# Readings of the report's definitions over `{directory}`", "",
@@ -99,17 +110,20 @@ def markdown(dg: pd.DataFrame, forces: pd.DataFrame, exps: pd.DataFrame, directo
               f"## P(f*), Eq. 15 at ρ = {FORCE_RHO:g} "
               f"({int(forces['n_runs'].iloc[0])} jammed runs, 0 < Δφ < 0.1)", ""]
     params = list(forcefit.PARAMS)
-    at = [c for c in forces.columns if c.startswith("P(")]
+    at = [c for c in forces.columns if c.startswith("P(") or c.startswith("chi2")]
     head = ["reading", "bin width"] + params + at
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     rep = forcefit.REPORT_FORCE_FIT
-    rep_curve = [forcefit.force_law(float(c[2:-1]), *rep.values()) for c in at]
+    rep_curve = [forcefit.force_law(float(c[2:-1]), *rep.values()) for c in at if c[2].isdigit()]
     lines.append("| **report** | | " + " | ".join(f"{rep[p]:.3f}" for p in params) + " | "
-                 + " | ".join(f"{v:.3f}" for v in rep_curve) + " |")
+                 + " | ".join(f"{v:.3f}" for v in rep_curve) + " | (below) | | |")
     for r in forces.to_dict("records"):
         lines.append(f"| {r['reading']} | {r['bin_width']:g} | "
                      + " | ".join(f"{r[p]:.3f}" for p in params) + " | "
                      + " | ".join(f"{r[c]:.3f}" for c in at) + " |")
+    lines += ["", "The report's curve averaged over the first bin [0, w), to compare with the measured "
+              "column: " + ", ".join(f"w = {w:g}: {report_first_bin(w):.3f}"
+                                     for w in sorted(forces["bin_width"].unique())) + "."]
     names = list(fit.REPORT_EXPONENTS)
     lines += ["", "## Exponents (Eqs. 9–12, 14) under readings of the fit", "",
               "| reading | runs | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names),

@@ -47,6 +47,29 @@ def delta_g_readings(positions, diameters, L: float, rho: float) -> dict[str, fl
     }
 
 
+def report_box_phi(phi, rho):
+    """The area fraction the report's printed box formula L = sqrt(pi N / (4 phi)) assigns to
+    a box that holds area fraction `phi` by Eq. 4: 2 phi / (1 + 1/rho^2) (equal for rho = 1)."""
+    return 2.0 * np.asarray(phi, float) / (1.0 + 1.0 / np.asarray(rho, float) ** 2)
+
+
+def first_bin_density(scaled_forces: np.ndarray, width: float) -> float:
+    """The measured P(f*) in the first bin [0, width): no fit, no extrapolation to f* = 0."""
+    return float(np.mean(scaled_forces < width) / width)
+
+
+def chi2_per_dof(scaled_forces: np.ndarray, params, bins: int, f_max: float, n_free: int = 5):
+    """chi^2 / dof of Eq. 15 with `params` against the f* histogram that forcefit fits (Poisson
+    errors, bins on [0, f_max)): how well a given curve describes the data."""
+    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
+    width = np.diff(edges)
+    n = len(scaled_forces)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    sigma = np.sqrt(np.maximum(counts, 1)) / (n * width)
+    resid = (forcefit.force_law(mid, *params) - counts / (n * width)) / sigma
+    return float(np.sum(resid**2) / (bins - n_free))
+
+
 def _pair_types(diameters, i, j) -> np.ndarray:
     """0 = S-S, 1 = L-S, 2 = L-L for each contact (large: the larger of the two diameters)."""
     big = np.asarray(diameters) > 0.5 * (np.max(diameters) + np.min(diameters))
@@ -94,5 +117,10 @@ def force_reading_fits(
             row = dict(reading=name, bin_width=w, n_forces=int(pooled.size))
             row |= {k: fit[k]["value"] for k in forcefit.PARAMS}
             row |= {f"P({f})": v["ours"] for f, v in fit["curve"].items()}
+            row["P(first bin), measured"] = first_bin_density(pooled, w)
+            fitted = [fit[k]["value"] for k in forcefit.PARAMS]
+            row["chi2/dof, fit"] = chi2_per_dof(pooled, fitted, bins, f_max)
+            row["chi2/dof, report's curve"] = chi2_per_dof(
+                pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max)
             rows.append(row)
     return rows

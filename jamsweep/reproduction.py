@@ -38,6 +38,7 @@ def setting(cfg: Config) -> dict:
         for p in units.PAIR_TYPES
     ]
     return dict(
+        n_particles=cfg.system.n_particles,
         eta_n=c.eta_n,
         k_n=c.k_n,
         growth_rate=g.rate,
@@ -106,22 +107,38 @@ def first_jammed_on_grid(samples: pd.DataFrame, step: float, midpoint: bool = Fa
     return out
 
 
+def logistic(gamma, phi_low, phi_high, gamma_half, n):
+    """phi_c rising from phi_low (Gamma -> 0) to phi_high (Gamma -> oo) around gamma_half."""
+    return phi_low + (phi_high - phi_low) / (1.0 + (gamma_half / np.asarray(gamma, float)) ** n)
+
+
 def trend(points: pd.DataFrame, x: str = "gamma") -> dict:
-    """phi_c = a + b log10(x) per rho by weighted least squares: b, its error, and the x at
-    which the line meets Eq. 8 (the control parameter the report's phi_c would need)."""
+    """phi_c(Gamma) per rho: the logistic in log Gamma by weighted least squares, with the
+    limits, the midpoint and their standard errors, and the distance of the Gamma -> oo limit
+    from Eq. 8 in standard errors. Needs >= 5 points with a spread in Gamma."""
+    from scipy.optimize import curve_fit
+
     out = {}
     for rho, g in points.groupby("rho"):
-        if len(g) < 3:
+        gx, y, err = g[x].to_numpy(float), g["phi_c"].to_numpy(float), g["stderr"].to_numpy(float)
+        if len(g) < 5 or np.ptp(np.log10(gx)) < 1:
             continue
-        lx = np.log10(g[x].to_numpy())
-        (b, a), cov = np.polyfit(lx, g["phi_c"], 1, w=1.0 / g["stderr"].to_numpy(), cov="unscaled")
+        p0 = (y.min(), y.max(), float(np.exp(np.mean(np.log(gx)))), 1.0)
+        try:
+            popt, pcov = curve_fit(logistic, gx, y, p0=p0, sigma=err, absolute_sigma=True,
+                                   bounds=([0.5, 0.5, 1e-4, 0.1], [1.0, 1.0, 1e3, 10.0]),
+                                   maxfev=20000)
+        except RuntimeError:
+            continue
+        se = np.sqrt(np.diag(pcov))
+        chi2 = float(np.sum(((logistic(gx, *popt) - y) / err) ** 2))
         target = float(eq8(rho))
         out[f"{rho:g}"] = dict(
-            slope_per_decade=float(b),
-            slope_stderr=float(math.sqrt(cov[0, 0])),
-            intercept=float(a),
-            x_at_eq8=float(10 ** ((target - a) / b)) if b != 0 else math.nan,
-            eq8=target,
-            n_points=int(len(g)),
+            phi_low=float(popt[0]), phi_low_stderr=float(se[0]),
+            phi_high=float(popt[1]), phi_high_stderr=float(se[1]),
+            gamma_half=float(popt[2]), gamma_half_stderr=float(se[2]),
+            n=float(popt[3]), n_stderr=float(se[3]),
+            chi2=chi2, dof=int(len(g) - 4), n_points=int(len(g)), eq8=target,
+            high_sigmas_from_eq8=float((popt[1] - target) / se[1]),
         )
     return out

@@ -58,15 +58,18 @@ def test_first_jammed_point_on_a_grid():
     assert s["phi_c"].tolist() == [0.8433, 0.8450, 0.8501]  # input untouched
 
 
-def test_trend_recovers_a_planted_log_law():
-    gam = np.array([0.004, 0.01, 0.04, 0.13, 0.4, 1.3])
-    pts = pd.DataFrame(dict(rho=1.4, gamma=gam, phi_c=0.8440 + 0.0030 * np.log10(gam / 0.04),
-                            stderr=2e-4))
+def test_trend_recovers_a_planted_saturation():
+    gam = np.array([0.004, 0.01, 0.04, 0.08, 0.16, 0.4, 1.3, 4.0])
+    planted = (0.8415, 0.8472, 0.15, 1.3)
+    rng = np.random.default_rng(2)
+    pts = pd.DataFrame(dict(rho=1.4, gamma=gam, stderr=2e-4,
+                            phi_c=reproduction.logistic(gam, *planted) + 2e-4 * rng.standard_normal(8)))
     t = reproduction.trend(pts)["1.4"]
-    assert t["slope_per_decade"] == pytest.approx(0.0030, rel=1e-9)
-    # Eq. 8 (0.84798) is 0.00398 above 0.8440: 1.33 decades above 0.04
-    above = (reproduction.eq8(1.4) - 0.8440) / 0.0030
-    assert t["x_at_eq8"] == pytest.approx(0.04 * 10**above, rel=1e-9)
+    for k, v in zip(("phi_low", "phi_high", "gamma_half", "n"), planted, strict=True):
+        assert t[k] == pytest.approx(v, abs=4 * t[f"{k}_stderr"]), k
+    assert t["phi_high_stderr"] < 5e-4
+    assert t["high_sigmas_from_eq8"] < -2  # 0.8472 is below 0.8480 by more than 2 sigma
+    assert reproduction.trend(pts.iloc[:4]) == {}  # too few points
 
 
 def test_setting_rates_and_restitution():
@@ -160,3 +163,30 @@ def test_force_reading_fits_recover_a_planted_curve():
     rescaled = readings.forcefit.force_fit(forces / forces.mean())
     for at, v in rescaled["curve"].items():
         assert rows[2][f"P({at})"] == pytest.approx(v["ours"], rel=1e-6)
+
+
+def test_report_box_phi_and_first_bin():
+    # the report's L = sqrt(pi N / 4 phi') for our box L = sqrt(N pi (1 + 1/rho^2) / (8 phi))
+    from jamsweep.units import box_length
+
+    L = box_length(1024, 0.84, 1.4)
+    assert readings.report_box_phi(0.84, 1.4) == pytest.approx(math.pi * 1024 / (4 * L**2))
+    assert readings.report_box_phi(0.84, 1.0) == pytest.approx(0.84)
+    f = np.array([0.01, 0.02, 0.03, 0.2, 1.0, 2.0, 3.0, 0.5])
+    assert readings.first_bin_density(f, 0.025) == pytest.approx(2 / 8 / 0.025)
+
+
+def test_chi2_of_the_planted_curve_is_about_one():
+    """Forces drawn from a smooth Eq. 15 (no cusp, so bin midpoints are fair): the planted curve
+    has chi^2/dof near 40/35 (no parameter fitted), a wrong one far above."""
+    law = readings.forcefit.force_law
+    planted = (0.4, 0.8, 1.0, 0.5, 0.3)
+    rng = np.random.default_rng(8)
+    f = rng.uniform(0, 4, 200_000)
+    keep = rng.uniform(0, law(np.linspace(0, 4, 4001), *planted).max(), f.size) < law(f, *planted)
+    forces = f[keep]
+    grid = np.linspace(0, 4, 40001)
+    norm = np.trapezoid(law(grid, *planted), grid)  # the sample is normalised on [0, 4)
+    scaled = (planted[0] / norm, planted[1] / norm, *planted[2:])
+    assert 0.6 < readings.chi2_per_dof(forces, scaled, 40, 4.0) < 1.8
+    assert readings.chi2_per_dof(forces, (0.5, 0.6, 0.9, 0.2, 0.5), 40, 4.0) > 5
