@@ -122,10 +122,11 @@ def definition_rows(samples: pd.DataFrame, laptop: pd.DataFrame | None,
     if p0 is not None:
         rows.append(reproduction.summarise("p → 0 extrapolation, independent runs", p0))
     for step in GRID_STEPS:
+        err = reproduction.grid_error(step)
         first = reproduction.first_jammed_on_grid(samples, step)
-        rows.append(reproduction.summarise(f"first jammed point, phi step {step:g}", first))
+        rows.append(reproduction.summarise(f"first jammed point, phi step {step:g}", first, err))
         mid = reproduction.first_jammed_on_grid(samples, step, midpoint=True)
-        rows.append(reproduction.summarise(f"bracket midpoint, phi step {step:g}", mid))
+        rows.append(reproduction.summarise(f"bracket midpoint, phi step {step:g}", mid, err))
     return rows
 
 

@@ -26,9 +26,9 @@ from jamsweep.store import read_final, run_path
 ROOT = Path(__file__).resolve().parent.parent
 FAR_BELOW = 0.01  # as fit.delta_g_below
 REPORT_SLOPE = 0.357
-FORCE_RHO = 1.4
+FORCE_RHO = 1.4  # the report gives Eq. 15's parameters at rho = 1.4 only
 OURS = "all edges (ours)"
-BOX_READING = "all edges, against the φ of the report's box formula sqrt(πN/4φ)"  # the report gives Eq. 15's parameters at rho = 1.4 only
+BOX_READING = "all edges, against the φ of the report's box formula sqrt(πN/4φ)"
 
 
 def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
@@ -44,9 +44,12 @@ def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
         reading=BOX_READING, phi=readings.report_box_phi(ours["phi"], ours["rho"]))])
     out = []
     for (reading, rho), g in values.groupby(["reading", "rho"], sort=False):
-        (slope, _), cov = np.polyfit(g["phi"], g["value"], 1, cov=True)
-        out.append(dict(reading=reading, rho=rho, slope=slope, stderr=np.sqrt(cov[0, 0]),
-                        n_runs=len(g)))
+        g = g.dropna(subset=["value"])  # e.g. "contacts only" where there are none
+        slope, se = np.nan, np.nan
+        if len(g) >= 3:
+            (slope, _), cov = np.polyfit(g["phi"], g["value"], 1, cov=True)
+            se = np.sqrt(cov[0, 0])
+        out.append(dict(reading=reading, rho=rho, slope=slope, stderr=se, n_runs=len(g)))
     return pd.DataFrame(out).sort_values("rho", kind="stable")
 
 
@@ -67,7 +70,8 @@ def exponent_windows(runs: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """The runs each reading of the power-law fits (Eqs. 9-12, 14) uses. g_plus is reduce's:
     bin width 0.25 <delta>/s, resolved runs only."""
     g = runs.assign(g_plus=runs["g_plus_r0.25"].where(runs["g_plus_resolved"] == 1))
-    per_rho = g.groupby("rho")["phi_c"].transform("mean")
+    samples = g.drop_duplicates(fit.SAMPLE)  # one phi_c per sample, whatever its run count
+    per_rho = g["rho"].map(samples.groupby("rho")["phi_c"].mean())
     return {
         "ours: 0 < Δφ ≤ 0.1, p N²/k_n > 10, per-sample φ_c": fit.scaling_window(g),
         "Δφ ≤ 0.03": fit.scaling_window(g, max_delta_phi=0.03),
@@ -102,10 +106,13 @@ def markdown(dg: pd.DataFrame, forces: pd.DataFrame, exps: pd.DataFrame, directo
              f"## d<δ>_G/dφ below φ_c (unjammed runs with Δφ < −{FAR_BELOW}; report {REPORT_SLOPE})",
              "", "| reading | " + " | ".join(f"ρ = {r:g}" for r in rhos) + " |",
              "|---|" + "---|" * len(rhos)]
-    for reading, g in dg.groupby("reading", sort=False):
-        cells = [f"{s:.3f} ± {e:.3f}" for s, e in zip(g["slope"], g["stderr"], strict=True)]
+    slope = dg.pivot(index="reading", columns="rho", values="slope").reindex(columns=rhos)
+    err = dg.pivot(index="reading", columns="rho", values="stderr").reindex(columns=rhos)
+    for reading in dict.fromkeys(dg["reading"]):
+        cells = ["—" if not np.isfinite(s) else f"{s:.3f} ± {e:.3f}"
+                 for s, e in zip(slope.loc[reading], err.loc[reading], strict=True)]
         lines.append(f"| {reading} | " + " | ".join(cells) + " |")
-    n = int(dg["n_runs"].sum() / dg["reading"].nunique())
+    n = int(dg[dg["reading"] == OURS]["n_runs"].sum())
     lines += ["", f"{n} runs in all.", "",
               f"## P(f*), Eq. 15 at ρ = {FORCE_RHO:g} "
               f"({int(forces['n_runs'].iloc[0])} jammed runs, 0 < Δφ < 0.1)", ""]

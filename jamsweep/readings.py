@@ -12,6 +12,8 @@ unit, and how f* and its density are normalised. Each reading here is a few line
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from jamsweep import forcefit, observables
@@ -31,14 +33,17 @@ def delta_g_readings(positions, diameters, L: float, rho: float) -> dict[str, fl
     contact = delta > 0
     virtual = ~contact
     mean_all = float(delta.mean())
-    mean_contacts = float(delta[contact].mean()) if contact.any() else 0.0
-    mean_virtual = float(delta[virtual].mean()) if virtual.any() else 0.0
+    # a mean over an empty edge set is undefined (NaN), not 0: below phi_c there are no contacts
+    mean_contacts = float(delta[contact].mean()) if contact.any() else math.nan
+    mean_virtual = float(delta[virtual].mean()) if virtual.any() else math.nan
     shell = d / s < FIRST_SHELL_XI
     return {
         "all edges (ours)": mean_all,
         "virtual edges only": mean_virtual,
         "contacts only": mean_contacts,
-        "mean over contacts + mean over virtual edges": mean_contacts + mean_virtual,
+        "mean over contacts + mean over virtual edges": float(
+            np.nansum([mean_contacts, mean_virtual])
+        ),
         f"first-shell edges (xi < {FIRST_SHELL_XI})": float(delta[shell].mean()),
         "all edges / mean diameter (1 + 1/rho)/2": mean_all / (0.5 * (1.0 + 1.0 / rho)),
         "all edges / sigma_S": mean_all * rho,
@@ -58,9 +63,10 @@ def first_bin_density(scaled_forces: np.ndarray, width: float) -> float:
     return float(np.mean(scaled_forces < width) / width)
 
 
-def chi2_per_dof(scaled_forces: np.ndarray, params, bins: int, f_max: float, n_free: int = 5):
+def chi2_per_dof(scaled_forces: np.ndarray, params, bins: int, f_max: float, n_free: int):
     """chi^2 / dof of Eq. 15 with `params` against the f* histogram that forcefit fits (Poisson
-    errors, bins on [0, f_max)): how well a given curve describes the data."""
+    errors, bins on [0, f_max)): how well a given curve describes the data. `n_free`: how many
+    of the parameters were fitted to these data (5 for our fit, 0 for the report's curve)."""
     counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
     width = np.diff(edges)
     n = len(scaled_forces)
@@ -119,8 +125,8 @@ def force_reading_fits(
             row |= {f"P({f})": v["ours"] for f, v in fit["curve"].items()}
             row["P(first bin), measured"] = first_bin_density(pooled, w)
             fitted = [fit[k]["value"] for k in forcefit.PARAMS]
-            row["chi2/dof, fit"] = chi2_per_dof(pooled, fitted, bins, f_max)
+            row["chi2/dof, fit"] = chi2_per_dof(pooled, fitted, bins, f_max, n_free=5)
             row["chi2/dof, report's curve"] = chi2_per_dof(
-                pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max)
+                pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max, n_free=0)
             rows.append(row)
     return rows

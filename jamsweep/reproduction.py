@@ -54,10 +54,12 @@ def setting(cfg: Config) -> dict:
     )
 
 
-def per_rho(samples: pd.DataFrame) -> pd.DataFrame:
+def per_rho(samples: pd.DataFrame, shared_error: float = 0.0) -> pd.DataFrame:
     """Mean phi_c per rho with its standard error (fit.phi_c_per_rho) and the distance from
-    Eq. 8 in standard errors."""
+    Eq. 8 in standard errors. `shared_error` is an error common to every sample of a rho (a
+    phi grid's offset), added in quadrature to the mean's, not divided by the sample count."""
     out = fit.phi_c_per_rho(samples)
+    out["stderr"] = np.sqrt(out["stderr"] ** 2 + shared_error**2)
     out["eq8"] = eq8(out["rho"].to_numpy())
     out["sigmas_from_eq8"] = (out["phi_c"] - out["eq8"]) / out["stderr"]
     return out
@@ -80,9 +82,9 @@ def verdict(rows: pd.DataFrame) -> str:
     )
 
 
-def summarise(name: str, samples: pd.DataFrame) -> dict:
+def summarise(name: str, samples: pd.DataFrame, shared_error: float = 0.0) -> dict:
     """One row of the verdict table: phi_c per rho, implied Eq. 8 weights, verdict."""
-    rows = per_rho(samples)
+    rows = per_rho(samples, shared_error)
     out: dict = {"setting": name, "n_samples": int(rows["n_samples"].sum()) if len(rows) else 0}
     for r in rows.itertuples():
         out[f"phi_c({r.rho:g})"] = r.phi_c
@@ -99,12 +101,18 @@ def first_jammed_on_grid(samples: pd.DataFrame, step: float, midpoint: bool = Fa
     """Per-sample phi_c read as the first jammed point of a phi grid with spacing `step`
     (grid points at multiples of it, as 0.80, 0.81, ... for 0.01), assuming every phi above a
     sample's phi_c is jammed; `midpoint`: the middle of the bracket below it instead. The
-    quantisation is the per-sample standard error, step / sqrt(12)."""
+    values are exact for that grid (stderr 0): the grid's offset is an error shared by all
+    samples, grid_error(step), which summarise takes as `shared_error`."""
     out = samples.copy()
     first = step * np.ceil(out["phi_c"].to_numpy() / step - 1e-9)
     out["phi_c"] = first - 0.5 * step if midpoint else first
-    out["stderr"] = step / math.sqrt(12.0)
+    out["stderr"] = 0.0
     return out
+
+
+def grid_error(step: float) -> float:
+    """Standard deviation of a reading quantised to a grid of unknown offset: step / sqrt(12)."""
+    return step / math.sqrt(12.0)
 
 
 def logistic(gamma, phi_low, phi_high, gamma_half, n):

@@ -54,8 +54,11 @@ def test_first_jammed_point_on_a_grid():
         [0.845, 0.845, 0.855])
     mid = reproduction.first_jammed_on_grid(s, 0.01, midpoint=True)
     assert mid["phi_c"].tolist() == pytest.approx([0.845, 0.845, 0.855])
-    assert first["stderr"].iloc[0] == pytest.approx(0.01 / math.sqrt(12))
     assert s["phi_c"].tolist() == [0.8433, 0.8450, 0.8501]  # input untouched
+    # the grid's offset is shared by every sample: it is not averaged down by their number
+    one = reproduction.per_rho(first, reproduction.grid_error(0.01))
+    sem = np.std([0.85, 0.85, 0.86], ddof=1) / math.sqrt(3)
+    assert one["stderr"].iloc[0] == pytest.approx(math.hypot(sem, 0.01 / math.sqrt(12)))
 
 
 def test_trend_recovers_a_planted_saturation():
@@ -98,7 +101,7 @@ def test_delta_g_readings_on_a_lattice():
     delta = sigma - d
     assert out["all edges (ours)"] == pytest.approx(delta.mean(), rel=1e-12)
     assert out["virtual edges only"] == pytest.approx(delta.mean(), rel=1e-12)
-    assert out["contacts only"] == 0.0
+    assert math.isnan(out["contacts only"])  # no contacts: undefined, not 0
     assert out["all edges / sigma_S"] == pytest.approx(1.4 * delta.mean(), rel=1e-12)
     assert out["all edges / mean diameter (1 + 1/rho)/2"] == pytest.approx(
         delta.mean() / (0.5 * (1 + 1 / 1.4)), rel=1e-12)
@@ -178,7 +181,7 @@ def test_report_box_phi_and_first_bin():
 
 def test_chi2_of_the_planted_curve_is_about_one():
     """Forces drawn from a smooth Eq. 15 (no cusp, so bin midpoints are fair): the planted curve
-    has chi^2/dof near 40/35 (no parameter fitted), a wrong one far above."""
+    has chi^2/dof near 1 (no parameter fitted: 40 degrees of freedom), a wrong one far above."""
     law = readings.forcefit.force_law
     planted = (0.4, 0.8, 1.0, 0.5, 0.3)
     rng = np.random.default_rng(8)
@@ -188,5 +191,7 @@ def test_chi2_of_the_planted_curve_is_about_one():
     grid = np.linspace(0, 4, 40001)
     norm = np.trapezoid(law(grid, *planted), grid)  # the sample is normalised on [0, 4)
     scaled = (planted[0] / norm, planted[1] / norm, *planted[2:])
-    assert 0.6 < readings.chi2_per_dof(forces, scaled, 40, 4.0) < 1.8
-    assert readings.chi2_per_dof(forces, (0.5, 0.6, 0.9, 0.2, 0.5), 40, 4.0) > 5
+    assert 0.5 < readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=0) < 1.6
+    assert readings.chi2_per_dof(forces, (0.5, 0.6, 0.9, 0.2, 0.5), 40, 4.0, n_free=0) > 5
+    assert readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=5) == pytest.approx(
+        readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=0) * 40 / 35)
