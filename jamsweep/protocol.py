@@ -73,6 +73,11 @@ class SimulationFailure(RuntimeError):
         self.reason = reason
         self.detail = detail
 
+    def __reduce__(self):
+        # a worker's failure must reach the parent intact (loky pickles it; the default
+        # reduction would call __init__ with the one formatted message)
+        return type(self), (self.reason, self.detail)
+
 
 @dataclass
 class State:

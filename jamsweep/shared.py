@@ -148,8 +148,14 @@ def bisect(
     unjammed at lo and jammed at hi; halved until narrower than `resolution`. Each evaluation
     is a branch relaxed with the sample's relax settings."""
     t0 = time.perf_counter()
-    path = SharedPath(sample, phi_end if phi_end is not None else hi)
     out = Bisection(sample.rho, sample.seed, sample.n_particles, lo, hi)
+    try:
+        path = SharedPath(sample, phi_end if phi_end is not None else hi)
+    except SimulationFailure as err:  # e.g. RSA cannot place the disks at f^2 phi_end
+        out.note = f"path failed: {err}"
+        out.phi_lo = out.phi_hi = float("nan")
+        out.wall_seconds = time.perf_counter() - t0
+        return out
 
     def verdict(phi: float) -> bool | None:
         res = path.branch(phi).run()

@@ -81,6 +81,32 @@ def test_bisection_reports_a_bracket_that_does_not_hold():
     assert "bracket does not hold" in b.note and math.isnan(b.phi_c)
 
 
+def test_a_path_that_cannot_start_is_a_note_not_a_crash(tmp_path):
+    """f = 0.9 puts RSA at 0.81 phi_end, above its limit: the sample's row says so, in a worker
+    process too (the failure must survive pickling), and the other samples are unaffected."""
+    import pickle
+
+    from jamsweep.protocol import SimulationFailure
+
+    err = pickle.loads(pickle.dumps(SimulationFailure("failed:init", "RSA placed 10 of 64")))
+    assert (err.reason, err.detail) == ("failed:init", "RSA placed 10 of 64")
+    cfg = {
+        "name": "nostart",
+        "output": str(tmp_path / "out"),
+        "system": {"n_particles": 64},
+        "grid": {"rho": [1.4], "phi": [0.78, 0.9], "seeds": [1, 2]},
+        "growth": {"initial_fraction": 0.9},
+        "relax": RELAX,
+    }
+    path = tmp_path / "nostart.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = CliRunner().invoke(app, ["bisect", str(path), "--resolution", "0.01", "-j", "2"])
+    assert res.exit_code == 0, res.output
+    table = pd.read_csv(tmp_path / "out" / "bisect.csv")
+    assert len(table) == 2 and table["phi_c"].isna().all()
+    assert table["note"].str.startswith("path failed: init: RSA could not place").all()
+
+
 def test_bisect_command(tmp_path):
     cfg = {
         "name": "bis",

@@ -10,4 +10,6 @@ grid:
   rho: [1.4, 2.4]
   phi: [0.80, 0.88]
   seeds: [1, 2, 3, 4, 5]
-growth: {initial_fraction: 0.9}
+# RSA cannot place the disks at phi(0) = 0.81 phi (above its limit, ~0.55): uniform positions
+# with overlaps instead; compare init-random.yaml (f = 0.7, random) for the effect of f alone.
+growth: {initial_fraction: 0.9, init: random}
