@@ -69,6 +69,8 @@ def run(names: list[str], jobs: int, campaigns: Path = CAMPAIGNS, saved: Path = 
 
 MORE_RHO = "-more-rho"  # NAME-more-rho.yaml: the setting NAME at the other size ratios
 AXES = {"eta": "dissipation", "growth": "growth rate", "kn": "stiffness", "init": "initial state"}
+AXIS_ORDER = ("report's settings", "dissipation", "growth rate", "stiffness", "initial state",
+              "relax times x m/eta_n", "system size")
 GRID_STEPS = (0.002, 0.005, 0.01)  # coarse phi grids for the "first jammed point" reading
 
 
@@ -98,7 +100,12 @@ def collect() -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
         rows.append(dict(axis=axis_of(name)) | reproduction.setting(cfg)
                     | reproduction.summarise(name, pair) | dict(notes=int(s["note"].notna().sum()),
                            core_hours=float(s["wall_seconds"].sum()) / 3600, bisected=len(s)))
-    return pd.DataFrame(rows), samples
+    table = pd.DataFrame(rows)
+    if not table.empty:  # one axis after another, each in rising Gamma
+        order = {a: i for i, a in enumerate(AXIS_ORDER)}
+        table = table.assign(_axis=table["axis"].map(order).fillna(len(order)))
+        table = table.sort_values(["_axis", "gamma", "setting"]).drop(columns="_axis")
+    return table.reset_index(drop=True), samples
 
 
 def pressure_extrapolation(runs_csv: Path) -> pd.DataFrame:
@@ -220,8 +227,10 @@ def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
         pressure_extrapolation(laptop_dir / "tables" / "runs.csv").to_csv(p0_csv, index=False)
     p0 = pd.read_csv(p0_csv) if p0_csv.exists() else None
     points = control_points(rows)
-    trends = reproduction.trend(points)
-    parts = ["## Settings (per-sample bisection, N = 1024)", "", markdown(rows), ""]
+    # the logistic in Gamma over the axes that move Gamma; k_n moves e at fixed Gamma (its
+    # spread at Gamma = 0.04 is the second parameter, shown beside the fit, not in it)
+    trends = reproduction.trend(points[points["axis"] != "stiffness"])
+    parts = ["## Settings (per-sample bisection)", "", markdown(rows), ""]
     if "baseline" in samples:
         base = samples["baseline"]
         parts += ["## φ_c definitions on the report's settings", "",
@@ -233,7 +242,8 @@ def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
     if four:
         parts += ["## All four ρ", "", definitions_markdown(four, first="setting"), ""]
     parts += ["## Control parameter: φ_c(Γ) = φ_0 + (φ_∞ − φ_0) / (1 + (Γ_½/Γ)^n)", "",
-              "Over the settings that change only η_n, g_r or k_n (weighted least squares):", ""]
+              "Over the settings that change only η_n or g_r (weighted least squares; the k_n axis "
+              "changes e at fixed Γ and is left out):", ""]
     for rho, t in trends.items():
         parts.append(
             f"- ρ = {rho}: φ_0 = {t['phi_low']:.4f} ± {t['phi_low_stderr']:.4f}, "

@@ -78,6 +78,7 @@ def exponent_windows(runs: pd.DataFrame) -> dict[str, pd.DataFrame]:
         "Δφ ≥ 3e-3 (away from the per-sample φ_c error)": fit.scaling_window(
             g[g["delta_phi"] >= 3e-3]),
         "ρ ≤ 1.8 (the report's Fig. 4 has 1.2 ≤ ρ ≤ 2.2)": fit.scaling_window(g[g["rho"] <= 1.8]),
+        "ρ = 1.4 and 2.4 only": fit.scaling_window(g[g["rho"].isin([1.4, 2.4])]),
         "Δφ from the per-ρ mean φ_c": fit.scaling_window(g.assign(delta_phi=g["phi"] - per_rho)),
     }
 
