@@ -69,8 +69,15 @@ def run(names: list[str], jobs: int, campaigns: Path = CAMPAIGNS, saved: Path = 
 
 MORE_RHO = "-more-rho"  # NAME-more-rho.yaml: the setting NAME at the other size ratios
 AXES = {"eta": "dissipation", "growth": "growth rate", "kn": "stiffness", "init": "initial state"}
-AXIS_ORDER = ("report's settings", "dissipation", "growth rate", "stiffness", "initial state",
-              "relax times x m/eta_n", "system size")
+AXIS_ORDER = (
+    "report's settings",
+    "dissipation",
+    "growth rate",
+    "stiffness",
+    "initial state",
+    "relax times x m/eta_n",
+    "system size",
+)
 GRID_STEPS = (0.002, 0.005, 0.01)  # coarse phi grids for the "first jammed point" reading
 
 
@@ -97,9 +104,16 @@ def collect() -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
             continue  # only in the four-rho rows
         cfg = load_config(CAMPAIGNS / f"{name}.yaml")
         pair = s[s["rho"].isin(reproduction.RHO_PAIR)]  # every setting on the same two rho
-        rows.append(dict(axis=axis_of(name)) | reproduction.setting(cfg)
-                    | reproduction.summarise(name, pair) | dict(notes=int(s["note"].notna().sum()),
-                           core_hours=float(s["wall_seconds"].sum()) / 3600, bisected=len(s)))
+        rows.append(
+            dict(axis=axis_of(name))
+            | reproduction.setting(cfg)
+            | reproduction.summarise(name, pair)
+            | dict(
+                notes=int(s["note"].notna().sum()),
+                core_hours=float(s["wall_seconds"].sum()) / 3600,
+                bisected=len(s),
+            )
+        )
     table = pd.DataFrame(rows)
     if not table.empty:  # one axis after another, each in rising Gamma
         order = {a: i for i, a in enumerate(AXIS_ORDER)}
@@ -120,8 +134,9 @@ def pressure_extrapolation(runs_csv: Path) -> pd.DataFrame:
     return p0
 
 
-def definition_rows(samples: pd.DataFrame, laptop: pd.DataFrame | None,
-                    p0: pd.DataFrame | None) -> list[dict]:
+def definition_rows(
+    samples: pd.DataFrame, laptop: pd.DataFrame | None, p0: pd.DataFrame | None
+) -> list[dict]:
     """The same packings read with other phi_c definitions (the report does not say which)."""
     rows = [reproduction.summarise("bisection on the shared path (this map)", samples)]
     if laptop is not None:
@@ -146,15 +161,32 @@ def markdown(table: pd.DataFrame, rhos=reproduction.RHO_PAIR) -> str:
     head += [f"φ_c({r:g})" for r in rhos] + ["w1", "w2", "verdict vs Eq. 8", "core-h"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in table.to_dict("records"):
-        cells = [r["setting"], r.get("axis", ""), str(r["n_particles"]), f"{r['eta_n']:g}", f"{r['k_n']:g}",
-                 f"{r['growth_rate']:g}", f"{r['initial_fraction']:g}", r["init"],
-                 f"{r['e_min']:.3f}–{r['e_max']:.3f}", f"{r['gamma']:.3g}"]
-        cells += [_fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos]
-        cells += [_fmt(r["w1"], r["w1_stderr"]), _fmt(r["w2"], r["w2_stderr"]), r["verdict"],
-                  f"{r['core_hours']:.2f}"]
+        cells = [
+            r["setting"],
+            r.get("axis", ""),
+            str(r["n_particles"]),
+            f"{r['eta_n']:g}",
+            f"{r['k_n']:g}",
+            f"{r['growth_rate']:g}",
+            f"{r['initial_fraction']:g}",
+            r["init"],
+            f"{r['e_min']:.3f}–{r['e_max']:.3f}",
+            f"{r['gamma']:.3g}",
+        ]
+        cells += [
+            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos
+        ]
+        cells += [
+            _fmt(r["w1"], r["w1_stderr"]),
+            _fmt(r["w2"], r["w2_stderr"]),
+            r["verdict"],
+            f"{r['core_hours']:.2f}",
+        ]
         lines.append("| " + " | ".join(cells) + " |")
-    lines.append(f"\nTotal: {table['core_hours'].sum():.2f} core-hours (summed per-sample bisection "
-                 f"wall times of all {int(table['bisected'].sum())} samples).")
+    lines.append(
+        f"\nTotal: {table['core_hours'].sum():.2f} core-hours (summed per-sample bisection "
+        f"wall times of all {int(table['bisected'].sum())} samples)."
+    )
     return "\n".join(lines)
 
 
@@ -164,7 +196,9 @@ def definitions_markdown(rows: list[dict], first: str = "φ_c definition") -> st
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["setting"]]
-        cells += [_fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos]
+        cells += [
+            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos
+        ]
         cells += [_fmt(r["w1"], r["w1_stderr"]), _fmt(r["w2"], r["w2_stderr"]), r["verdict"]]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -177,9 +211,17 @@ def control_points(table: pd.DataFrame) -> pd.DataFrame:
     for r in table[keep].to_dict("records"):
         for rho in reproduction.RHO_PAIR:
             if f"phi_c({rho:g})" in r and np.isfinite(r[f"phi_c({rho:g})"]):
-                pts.append(dict(setting=r["setting"], axis=r["axis"], rho=rho, gamma=r["gamma"],
-                                gamma_elastic=r["gamma_elastic"], phi_c=r[f"phi_c({rho:g})"],
-                                stderr=r[f"stderr({rho:g})"]))
+                pts.append(
+                    dict(
+                        setting=r["setting"],
+                        axis=r["axis"],
+                        rho=rho,
+                        gamma=r["gamma"],
+                        gamma_elastic=r["gamma_elastic"],
+                        phi_c=r[f"phi_c({rho:g})"],
+                        stderr=r[f"stderr({rho:g})"],
+                    )
+                )
     return pd.DataFrame(pts)
 
 
@@ -196,15 +238,27 @@ def plot(points: pd.DataFrame, trends: dict, path: Path) -> None:
     for ax, rho in zip(axes, reproduction.RHO_PAIR, strict=True):
         g = points[points["rho"] == rho]
         for axis, h in g.groupby("axis"):
-            ax.errorbar(h["gamma"], h["phi_c"], yerr=h["stderr"], fmt=marker.get(axis, "x"),
-                        ms=9 if axis == "report's settings" else 6, capsize=2, label=axis)
+            ax.errorbar(
+                h["gamma"],
+                h["phi_c"],
+                yerr=h["stderr"],
+                fmt=marker.get(axis, "x"),
+                ms=9 if axis == "report's settings" else 6,
+                capsize=2,
+                label=axis,
+            )
         ax.axhline(reproduction.eq8(rho), color="k", ls="--", lw=1, label="report, Eq. 8")
         t = trends.get(f"{rho:g}")
         if t:
             x = np.logspace(np.log10(g["gamma"].min()), np.log10(g["gamma"].max()), 100)
             params = (t["phi_low"], t["phi_high"], t["gamma_half"], t["n"])
-            ax.plot(x, reproduction.logistic(x, *params), color="0.5", lw=1,
-                    label=f"logistic fit: Γ → ∞ at {t['phi_high']:.4f}")
+            ax.plot(
+                x,
+                reproduction.logistic(x, *params),
+                color="0.5",
+                lw=1,
+                label=f"logistic fit: Γ → ∞ at {t['phi_high']:.4f}",
+            )
         ax.set_xscale("log")
         ax.set_xlabel("Γ = g_r m_u / η_n  (growth per damping time)")
         ax.set_title(f"ρ = {rho:g}, N = 1024, 5 samples each")
@@ -214,6 +268,17 @@ def plot(points: pd.DataFrame, trends: dict, path: Path) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
     plt.close(fig)
+
+
+# reduced campaigns of independent runs whose samples.csv is saved in docs/reproduction/
+INDEPENDENT = {
+    "laptop (η_n = 1)": "laptop-samples.csv",
+    "laptop-eta-0.01 (η_n = 0.01)": "laptop-eta-0.01-samples.csv",
+}
+
+
+def _read_optional(path: Path) -> pd.DataFrame | None:
+    return pd.read_csv(path) if path.exists() else None
 
 
 def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
@@ -233,17 +298,43 @@ def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
     parts = ["## Settings (per-sample bisection)", "", markdown(rows), ""]
     if "baseline" in samples:
         base = samples["baseline"]
-        parts += ["## φ_c definitions on the report's settings", "",
-                  definitions_markdown(definition_rows(base, laptop, p0)), ""]
-    four = [reproduction.summarise("baseline", samples["baseline"])] if "baseline" in samples else []
-    four += [reproduction.summarise(n[: -len(MORE_RHO)],
-                                    pd.concat([samples[n[: -len(MORE_RHO)]], samples[n]]))
-             for n in samples if n.endswith(MORE_RHO) and n[: -len(MORE_RHO)] in samples]
+        parts += [
+            "## φ_c definitions on the report's settings",
+            "",
+            definitions_markdown(definition_rows(base, laptop, p0)),
+            "",
+        ]
+    four = (
+        [reproduction.summarise("baseline", samples["baseline"])] if "baseline" in samples else []
+    )
+    four += [
+        reproduction.summarise(
+            n[: -len(MORE_RHO)], pd.concat([samples[n[: -len(MORE_RHO)]], samples[n]])
+        )
+        for n in samples
+        if n.endswith(MORE_RHO) and n[: -len(MORE_RHO)] in samples
+    ]
     if four:
         parts += ["## All four ρ", "", definitions_markdown(four, first="setting"), ""]
-    parts += ["## Control parameter: φ_c(Γ) = φ_0 + (φ_∞ − φ_0) / (1 + (Γ_½/Γ)^n)", "",
-              "Over the settings that change only η_n or g_r (weighted least squares; the k_n axis "
-              "changes e at fixed Γ and is left out):", ""]
+    independent = [
+        reproduction.summarise(label, t[t["rho"].isin(reproduction.RHO_PAIR)])
+        for label, csv in INDEPENDENT.items()
+        if (t := _read_optional(SAVED.parent / csv)) is not None
+    ]
+    if independent:
+        parts += [
+            "## Independent runs (z jump, reduce), on ρ = 1.4 and 2.4",
+            "",
+            definitions_markdown(independent, first="campaign"),
+            "",
+        ]
+    parts += [
+        "## Control parameter: φ_c(Γ) = φ_0 + (φ_∞ − φ_0) / (1 + (Γ_½/Γ)^n)",
+        "",
+        "Over the settings that change only η_n or g_r (weighted least squares; the k_n axis "
+        "changes e at fixed Γ and is left out):",
+        "",
+    ]
     for rho, t in trends.items():
         parts.append(
             f"- ρ = {rho}: φ_0 = {t['phi_low']:.4f} ± {t['phi_low_stderr']:.4f}, "
@@ -251,7 +342,8 @@ def table(laptop_dir: Path | None, out: Path = SAVED.parent) -> str:
             f"({t['high_sigmas_from_eq8']:+.1f}σ from Eq. 8, {t['eq8']:.4f}), "
             f"Γ_½ = {t['gamma_half']:.3g} ± {t['gamma_half_stderr']:.2g}, n = {t['n']:.2f} ± "
             f"{t['n_stderr']:.2f}; χ² = {t['chi2']:.1f} for {t['dof']} degrees of freedom, "
-            f"{t['n_points']} settings")
+            f"{t['n_points']} settings"
+        )
     text = "\n".join(parts) + "\n"
     write_text_atomic(out / "protocol-map.md", text)
     write_text_atomic(out / "protocol-map.csv", rows.to_csv(index=False))

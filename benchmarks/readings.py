@@ -40,8 +40,12 @@ def delta_g_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
         rows += [dict(rho=r.rho, phi=r.phi, reading=k, value=v) for k, v in vals.items()]
     values = pd.DataFrame(rows)
     ours = values[values["reading"] == OURS]
-    values = pd.concat([values, ours.assign(
-        reading=BOX_READING, phi=readings.report_box_phi(ours["phi"], ours["rho"]))])
+    values = pd.concat(
+        [
+            values,
+            ours.assign(reading=BOX_READING, phi=readings.report_box_phi(ours["phi"], ours["rho"])),
+        ]
+    )
     out = []
     for (reading, rho), g in values.groupby(["reading", "rho"], sort=False):
         g = g.dropna(subset=["value"])  # e.g. "contacts only" where there are none
@@ -59,8 +63,9 @@ def force_table(directory: Path, runs: pd.DataFrame) -> pd.DataFrame:
     samples = []
     for r in runs[keep].itertuples():
         st = read_final(run_path(directory, r.run_id))
-        samples.append(readings.force_samples(st["positions"], st["diameters"],
-                                              st["box_length"], st["k_n"]))
+        samples.append(
+            readings.force_samples(st["positions"], st["diameters"], st["box_length"], st["k_n"])
+        )
     table = pd.DataFrame(readings.force_reading_fits(samples))
     table["n_runs"] = len(samples)
     return table
@@ -76,7 +81,8 @@ def exponent_windows(runs: pd.DataFrame) -> dict[str, pd.DataFrame]:
         "ours: 0 < Δφ ≤ 0.1, p N²/k_n > 10, per-sample φ_c": fit.scaling_window(g),
         "Δφ ≤ 0.03": fit.scaling_window(g, max_delta_phi=0.03),
         "Δφ ≥ 3e-3 (away from the per-sample φ_c error)": fit.scaling_window(
-            g[g["delta_phi"] >= 3e-3]),
+            g[g["delta_phi"] >= 3e-3]
+        ),
         "ρ ≤ 1.8 (the report's Fig. 4 has 1.2 ≤ ρ ≤ 2.2)": fit.scaling_window(g[g["rho"] <= 1.8]),
         "ρ = 1.4 and 2.4 only": fit.scaling_window(g[g["rho"].isin([1.4, 2.4])]),
         "Δφ from the per-ρ mean φ_c": fit.scaling_window(g.assign(delta_phi=g["phi"] - per_rho)),
@@ -102,43 +108,78 @@ def report_first_bin(width: float) -> float:
 
 def markdown(dg: pd.DataFrame, forces: pd.DataFrame, exps: pd.DataFrame, directory: Path) -> str:
     rhos = sorted(dg["rho"].unique())
-    lines = [f"# Readings of the report's definitions over `{directory}`", "",
-             f"Command: `python benchmarks/readings.py {directory}`.", "",
-             f"## d<δ>_G/dφ below φ_c (unjammed runs with Δφ < −{FAR_BELOW}; report {REPORT_SLOPE})",
-             "", "| reading | " + " | ".join(f"ρ = {r:g}" for r in rhos) + " |",
-             "|---|" + "---|" * len(rhos)]
+    lines = [
+        f"# Readings of the report's definitions over `{directory}`",
+        "",
+        f"Command: `python benchmarks/readings.py {directory}`.",
+        "",
+        f"## d<δ>_G/dφ below φ_c (unjammed runs with Δφ < −{FAR_BELOW}; report {REPORT_SLOPE})",
+        "",
+        "| reading | " + " | ".join(f"ρ = {r:g}" for r in rhos) + " |",
+        "|---|" + "---|" * len(rhos),
+    ]
     slope = dg.pivot(index="reading", columns="rho", values="slope").reindex(columns=rhos)
     err = dg.pivot(index="reading", columns="rho", values="stderr").reindex(columns=rhos)
     for reading in dict.fromkeys(dg["reading"]):
-        cells = ["—" if not np.isfinite(s) else f"{s:.3f} ± {e:.3f}"
-                 for s, e in zip(slope.loc[reading], err.loc[reading], strict=True)]
+        cells = [
+            "—" if not np.isfinite(s) else f"{s:.3f} ± {e:.3f}"
+            for s, e in zip(slope.loc[reading], err.loc[reading], strict=True)
+        ]
         lines.append(f"| {reading} | " + " | ".join(cells) + " |")
     n = int(dg[dg["reading"] == OURS]["n_runs"].sum())
-    lines += ["", f"{n} runs in all.", "",
-              f"## P(f*), Eq. 15 at ρ = {FORCE_RHO:g} "
-              f"({int(forces['n_runs'].iloc[0])} jammed runs, 0 < Δφ < 0.1)", ""]
+    lines += [
+        "",
+        f"{n} runs in all.",
+        "",
+        f"## P(f*), Eq. 15 at ρ = {FORCE_RHO:g} "
+        f"({int(forces['n_runs'].iloc[0])} jammed runs, 0 < Δφ < 0.1)",
+        "",
+    ]
     params = list(forcefit.PARAMS)
     at = [c for c in forces.columns if c.startswith("P(") or c.startswith("chi2")]
     head = ["reading", "bin width"] + params + at
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     rep = forcefit.REPORT_FORCE_FIT
     rep_curve = [forcefit.force_law(float(c[2:-1]), *rep.values()) for c in at if c[2].isdigit()]
-    lines.append("| **report** | | " + " | ".join(f"{rep[p]:.3f}" for p in params) + " | "
-                 + " | ".join(f"{v:.3f}" for v in rep_curve) + " | (below) | | |")
+    lines.append(
+        "| **report** | | "
+        + " | ".join(f"{rep[p]:.3f}" for p in params)
+        + " | "
+        + " | ".join(f"{v:.3f}" for v in rep_curve)
+        + " | (below) | | |"
+    )
     for r in forces.to_dict("records"):
-        lines.append(f"| {r['reading']} | {r['bin_width']:g} | "
-                     + " | ".join(f"{r[p]:.3f}" for p in params) + " | "
-                     + " | ".join(f"{r[c]:.3f}" for c in at) + " |")
-    lines += ["", "The report's curve averaged over the first bin [0, w), to compare with the measured "
-              "column: " + ", ".join(f"w = {w:g}: {report_first_bin(w):.3f}"
-                                     for w in sorted(forces["bin_width"].unique())) + "."]
+        lines.append(
+            f"| {r['reading']} | {r['bin_width']:g} | "
+            + " | ".join(f"{r[p]:.3f}" for p in params)
+            + " | "
+            + " | ".join(f"{r[c]:.3f}" for c in at)
+            + " |"
+        )
+    lines += [
+        "",
+        "The report's curve averaged over the first bin [0, w), to compare with the measured "
+        "column: "
+        + ", ".join(
+            f"w = {w:g}: {report_first_bin(w):.3f}" for w in sorted(forces["bin_width"].unique())
+        )
+        + ".",
+    ]
     names = list(fit.REPORT_EXPONENTS)
-    lines += ["", "## Exponents (Eqs. 9–12, 14) under readings of the fit", "",
-              "| reading | runs | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names),
-              "| **report** | | " + " | ".join(f"{fit.REPORT_EXPONENTS[k]:g}" for k in names) + " |"]
+    lines += [
+        "",
+        "## Exponents (Eqs. 9–12, 14) under readings of the fit",
+        "",
+        "| reading | runs | " + " | ".join(names) + " |",
+        "|---|---|" + "---|" * len(names),
+        "| **report** | | " + " | ".join(f"{fit.REPORT_EXPONENTS[k]:g}" for k in names) + " |",
+    ]
     for r in exps.to_dict("records"):
-        lines.append(f"| {r['reading']} | {r['n_runs']} | "
-                     + " | ".join(f"{r[k]:.3f} ± {r[k + '_stderr']:.3f}" for k in names) + " |")
+        lines.append(
+            f"| {r['reading']} | {r['n_runs']} | "
+            + " | ".join(f"{r[k]:.3f} ± {r[k + '_stderr']:.3f}" for k in names)
+            + " |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -151,8 +192,12 @@ def main() -> None:
     if not runs_csv.exists():
         raise SystemExit(f"error: {runs_csv} not found: run `jamsweep reduce {args.directory}`")
     runs = pd.read_csv(runs_csv)
-    text = markdown(delta_g_table(args.directory, runs), force_table(args.directory, runs),
-                    exponent_table(runs), args.directory)
+    text = markdown(
+        delta_g_table(args.directory, runs),
+        force_table(args.directory, runs),
+        exponent_table(runs),
+        args.directory,
+    )
     write_text_atomic(args.out, text)
     print(text)
 

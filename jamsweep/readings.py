@@ -127,6 +127,7 @@ def force_reading_fits(
             fitted = [fit[k]["value"] for k in forcefit.PARAMS]
             row["chi2/dof, fit"] = chi2_per_dof(pooled, fitted, bins, f_max, n_free=5)
             row["chi2/dof, report's curve"] = chi2_per_dof(
-                pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max, n_free=0)
+                pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max, n_free=0
+            )
             rows.append(row)
     return rows

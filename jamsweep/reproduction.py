@@ -133,20 +133,34 @@ def trend(points: pd.DataFrame, x: str = "gamma") -> dict:
             continue
         p0 = (y.min(), y.max(), float(np.exp(np.mean(np.log(gx)))), 1.0)
         try:
-            popt, pcov = curve_fit(logistic, gx, y, p0=p0, sigma=err, absolute_sigma=True,
-                                   bounds=([0.5, 0.5, 1e-4, 0.1], [1.0, 1.0, 1e3, 10.0]),
-                                   maxfev=20000)
+            popt, pcov = curve_fit(
+                logistic,
+                gx,
+                y,
+                p0=p0,
+                sigma=err,
+                absolute_sigma=True,
+                bounds=([0.5, 0.5, 1e-4, 0.1], [1.0, 1.0, 1e3, 10.0]),
+                maxfev=20000,
+            )
         except RuntimeError:
             continue
         se = np.sqrt(np.diag(pcov))
         chi2 = float(np.sum(((logistic(gx, *popt) - y) / err) ** 2))
         target = float(eq8(rho))
         out[f"{rho:g}"] = dict(
-            phi_low=float(popt[0]), phi_low_stderr=float(se[0]),
-            phi_high=float(popt[1]), phi_high_stderr=float(se[1]),
-            gamma_half=float(popt[2]), gamma_half_stderr=float(se[2]),
-            n=float(popt[3]), n_stderr=float(se[3]),
-            chi2=chi2, dof=int(len(g) - 4), n_points=int(len(g)), eq8=target,
+            phi_low=float(popt[0]),
+            phi_low_stderr=float(se[0]),
+            phi_high=float(popt[1]),
+            phi_high_stderr=float(se[1]),
+            gamma_half=float(popt[2]),
+            gamma_half_stderr=float(se[2]),
+            n=float(popt[3]),
+            n_stderr=float(se[3]),
+            chi2=chi2,
+            dof=int(len(g) - 4),
+            n_points=int(len(g)),
+            eq8=target,
             high_sigmas_from_eq8=float((popt[1] - target) / se[1]),
         )
     return out

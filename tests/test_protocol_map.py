@@ -13,7 +13,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def protocol_map():
-    spec = importlib.util.spec_from_file_location("protocol_map", ROOT / "benchmarks" / "protocol_map.py")
+    spec = importlib.util.spec_from_file_location(
+        "protocol_map", ROOT / "benchmarks" / "protocol_map.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -32,8 +34,12 @@ def test_committed_table_is_what_the_saved_tables_give(protocol_map, tmp_path):
 def test_run_bisects_each_campaign_once(protocol_map, tmp_path, capsys):
     campaigns = tmp_path / "campaigns"
     campaigns.mkdir()
-    cfg = {"name": "tiny", "output": str(tmp_path / "out"), "system": {"n_particles": 64},
-           "grid": {"rho": [1.4], "phi": [0.70, 0.92], "seeds": [1]}}
+    cfg = {
+        "name": "tiny",
+        "output": str(tmp_path / "out"),
+        "system": {"n_particles": 64},
+        "grid": {"rho": [1.4], "phi": [0.70, 0.92], "seeds": [1]},
+    }
     (campaigns / "tiny.yaml").write_text(yaml.safe_dump(cfg))
     saved = tmp_path / "saved"
     assert protocol_map.run([], 1, campaigns, saved) == 0
@@ -46,3 +52,28 @@ def test_run_bisects_each_campaign_once(protocol_map, tmp_path, capsys):
     (campaigns / "bad.yaml").write_text(yaml.safe_dump(cfg | {"grid": {"rho": [0.5]}}))
     assert protocol_map.run(["bad"], 1, campaigns, saved) == 1  # rho < 1: a config error
     assert not (saved / "bad.csv").exists()
+
+
+def test_reproduction_doc_quotes_the_saved_outputs():
+    """docs/reproduction.md's tables are copies of the saved outputs under docs/reproduction/,
+    except two assembled from several of them, whose every "x ± y" must be in one of them."""
+    import re
+
+    doc = (ROOT / "docs" / "reproduction.md").read_text().splitlines()
+    saved = "\n".join(p.read_text() for p in (ROOT / "docs" / "reproduction").glob("*.md"))
+    assembled = ("| difference (README) |", "| quantity | η_n = 1 (default) |")
+    table, checked = None, 0
+    for line in doc:
+        if not line.startswith("|"):
+            table = None
+            continue
+        table = table or line
+        if set(line) <= set("|-: "):
+            continue
+        if table.startswith(assembled):
+            for token in re.findall(r"\d\.\d+ ± \d\.\d+", line):
+                assert token in saved, (token, line)
+        elif table != line:  # a header row may be reworded; data rows are copies
+            assert line in saved, line
+        checked += 1
+    assert checked > 60

@@ -187,8 +187,9 @@ def test_readings_script_reproduces_reduce_on_our_reading(campaign, tmp_path):
     out, _ = campaign
     script = Path(__file__).parents[1] / "benchmarks" / "readings.py"
     md = tmp_path / "readings.md"
-    done = subprocess.run([sys.executable, str(script), str(out), "--out", str(md)],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, str(script), str(out), "--out", str(md)], capture_output=True, text=True
+    )
     assert done.returncode == 0, done.stderr
     text = md.read_text()
     fits = json.loads((out / "tables" / "fits.json").read_text())
@@ -199,6 +200,7 @@ def test_readings_script_reproduces_reduce_on_our_reading(campaign, tmp_path):
     for name in readings.delta_g_readings(pos, diam, L, 1.4):
         assert f"| {name} |" in text
     assert "| **report** |" in text and "network, f / <f> per run (ours)" in text
-    missing = subprocess.run([sys.executable, str(script), str(tmp_path / "nothing")],
-                             capture_output=True, text=True)
+    missing = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "nothing")], capture_output=True, text=True
+    )
     assert missing.returncode != 0 and "jamsweep reduce" in missing.stderr

@@ -16,16 +16,24 @@ def planted_samples(phi_c_of_rho, rhos=(1.4, 2.4), seeds=5, scatter=5e-4, seed=0
     rows = []
     for rho in rhos:
         for s in range(1, seeds + 1):
-            rows.append(dict(rho=rho, seed=s, n_particles=1024,
-                             phi_c=phi_c_of_rho(rho) + scatter * rng.standard_normal(),
-                             stderr=5.8e-5, note=np.nan))
+            rows.append(
+                dict(
+                    rho=rho,
+                    seed=s,
+                    n_particles=1024,
+                    phi_c=phi_c_of_rho(rho) + scatter * rng.standard_normal(),
+                    stderr=5.8e-5,
+                    note=np.nan,
+                )
+            )
     return pd.DataFrame(rows)
 
 
 def test_eq8_is_the_report_model():
     # by hand: phi_1(1.4) = (pi/2) 2.96 / 5.76; 0.1213 phi_1 + 0.955 pi/4
-    assert reproduction.eq8(1.4) == pytest.approx(0.1213 * math.pi / 2 * 2.96 / 5.76
-                                                  + 0.955 * math.pi / 4, rel=1e-12)
+    assert reproduction.eq8(1.4) == pytest.approx(
+        0.1213 * math.pi / 2 * 2.96 / 5.76 + 0.955 * math.pi / 4, rel=1e-12
+    )
     assert reproduction.eq8(1.4) == pytest.approx(0.8480, abs=5e-5)
     assert reproduction.eq8(2.4) == pytest.approx(0.8615, abs=5e-5)
 
@@ -46,12 +54,20 @@ def test_summary_recovers_planted_weights_and_verdicts():
 
 
 def test_first_jammed_point_on_a_grid():
-    s = pd.DataFrame(dict(rho=[1.4, 1.4, 1.4], seed=[1, 2, 3], n_particles=1024,
-                          phi_c=[0.8433, 0.8450, 0.8501], stderr=1e-4))
+    s = pd.DataFrame(
+        dict(
+            rho=[1.4, 1.4, 1.4],
+            seed=[1, 2, 3],
+            n_particles=1024,
+            phi_c=[0.8433, 0.8450, 0.8501],
+            stderr=1e-4,
+        )
+    )
     first = reproduction.first_jammed_on_grid(s, 0.01)
     assert first["phi_c"].tolist() == pytest.approx([0.85, 0.85, 0.86])
     assert reproduction.first_jammed_on_grid(s, 0.005)["phi_c"].tolist() == pytest.approx(
-        [0.845, 0.845, 0.855])
+        [0.845, 0.845, 0.855]
+    )
     mid = reproduction.first_jammed_on_grid(s, 0.01, midpoint=True)
     assert mid["phi_c"].tolist() == pytest.approx([0.845, 0.845, 0.855])
     assert s["phi_c"].tolist() == [0.8433, 0.8450, 0.8501]  # input untouched
@@ -65,8 +81,14 @@ def test_trend_recovers_a_planted_saturation():
     gam = np.array([0.004, 0.01, 0.04, 0.08, 0.16, 0.4, 1.3, 4.0])
     planted = (0.8415, 0.8472, 0.15, 1.3)
     rng = np.random.default_rng(2)
-    pts = pd.DataFrame(dict(rho=1.4, gamma=gam, stderr=2e-4,
-                            phi_c=reproduction.logistic(gam, *planted) + 2e-4 * rng.standard_normal(8)))
+    pts = pd.DataFrame(
+        dict(
+            rho=1.4,
+            gamma=gam,
+            stderr=2e-4,
+            phi_c=reproduction.logistic(gam, *planted) + 2e-4 * rng.standard_normal(8),
+        )
+    )
     t = reproduction.trend(pts)["1.4"]
     for k, v in zip(("phi_low", "phi_high", "gamma_half", "n"), planted, strict=True):
         assert t[k] == pytest.approx(v, abs=4 * t[f"{k}_stderr"]), k
@@ -104,7 +126,8 @@ def test_delta_g_readings_on_a_lattice():
     assert math.isnan(out["contacts only"])  # no contacts: undefined, not 0
     assert out["all edges / sigma_S"] == pytest.approx(1.4 * delta.mean(), rel=1e-12)
     assert out["all edges / mean diameter (1 + 1/rho)/2"] == pytest.approx(
-        delta.mean() / (0.5 * (1 + 1 / 1.4)), rel=1e-12)
+        delta.mean() / (0.5 * (1 + 1 / 1.4)), rel=1e-12
+    )
     assert out["per edge delta_ij / (r_i + r_j)"] == pytest.approx(delta.mean() / sigma, rel=1e-12)
     # first shell: xi = d / sigma = 1.11 (a) and 1.05 (diagonals) are both below 1.25
     assert out["first-shell edges (xi < 1.25)"] == pytest.approx(delta.mean(), rel=1e-12)
@@ -114,7 +137,8 @@ def test_delta_g_readings_on_a_lattice():
     assert out["contacts only"] == pytest.approx(sigma - math.hypot(0.5, 0.8), rel=1e-12)
     assert out["virtual edges only"] == pytest.approx(0.0, abs=1e-12)  # a = 1 = sigma: touching
     assert out["mean over contacts + mean over virtual edges"] == pytest.approx(
-        out["contacts only"] + out["virtual edges only"])
+        out["contacts only"] + out["virtual edges only"]
+    )
 
 
 def test_force_readings_normalise_as_named():
@@ -127,10 +151,13 @@ def test_force_readings_normalise_as_named():
     s = readings.force_samples(pos, diam, L, k_n=1e4)
     assert np.mean(s["network, f / <f> per run (ours)"]) == pytest.approx(1.0)
     assert np.mean(s["all contacts with rattlers, f / <f> per run"]) == pytest.approx(1.0)
-    assert s["all contacts with rattlers, f / <f> per run"].size > s[
-        "network, f / <f> per run (ours)"].size  # rattlers' contacts are in
+    assert (
+        s["all contacts with rattlers, f / <f> per run"].size
+        > s["network, f / <f> per run (ours)"].size
+    )  # rattlers' contacts are in
     # per pair type: mean 1 within each type
     from jamsweep import observables
+
     c = observables.find_contacts(pos, diam, L)
     nr = observables.remove_rattlers(c)
     live = nr[c.i] & nr[c.j]
@@ -138,9 +165,14 @@ def test_force_readings_normalise_as_named():
     by_type = s["network, f / <f> per run and pair type"]
     for t in (0, 1, 2):
         assert np.mean(by_type[types == t]) == pytest.approx(1.0)
-    assert np.ptp([np.mean(s["network, f / <f> per run (ours)"][types == t]) for t in (0, 1, 2)]) > 0.05
-    np.testing.assert_allclose(s["network, f / k_n (unscaled, pooled)"] * 1e4,
-                               s["network, f / <f> per run (ours)"] * (1e4 * c.overlap[live]).mean())
+    assert (
+        np.ptp([np.mean(s["network, f / <f> per run (ours)"][types == t]) for t in (0, 1, 2)])
+        > 0.05
+    )
+    np.testing.assert_allclose(
+        s["network, f / k_n (unscaled, pooled)"] * 1e4,
+        s["network, f / <f> per run (ours)"] * (1e4 * c.overlap[live]).mean(),
+    )
 
 
 def test_force_reading_fits_recover_a_planted_curve():
@@ -154,11 +186,17 @@ def test_force_reading_fits_recover_a_planted_curve():
     forces = f[keep][:60_000]
     ours = "network, f / <f> per run (ours)"
     unscaled = "network, f / k_n (unscaled, pooled)"
-    samples = [{ours: forces[:30_000], unscaled: 7.0 * forces[:30_000]},
-               {ours: forces[30_000:], unscaled: 7.0 * forces[30_000:]}]
+    samples = [
+        {ours: forces[:30_000], unscaled: 7.0 * forces[:30_000]},
+        {ours: forces[30_000:], unscaled: 7.0 * forces[30_000:]},
+    ]
     rows = readings.force_reading_fits(samples, bin_widths=(0.1, 0.05))
     assert [(r["reading"], r["bin_width"]) for r in rows] == [
-        (ours, 0.1), (ours, 0.05), (unscaled, 0.1), (unscaled, 0.05)]
+        (ours, 0.1),
+        (ours, 0.05),
+        (unscaled, 0.1),
+        (unscaled, 0.05),
+    ]
     assert all(r["n_forces"] == 60_000 for r in rows)
     for r in rows[:2]:
         for at in (0.25, 0.5, 1.0, 1.5, 2.0):
@@ -194,4 +232,5 @@ def test_chi2_of_the_planted_curve_is_about_one():
     assert 0.5 < readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=0) < 1.6
     assert readings.chi2_per_dof(forces, (0.5, 0.6, 0.9, 0.2, 0.5), 40, 4.0, n_free=0) > 5
     assert readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=5) == pytest.approx(
-        readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=0) * 40 / 35)
+        readings.chi2_per_dof(forces, scaled, 40, 4.0, n_free=0) * 40 / 35
+    )
