@@ -56,12 +56,12 @@ def test_run_bisects_each_campaign_once(protocol_map, tmp_path, capsys):
 
 def test_reproduction_doc_quotes_the_saved_outputs():
     """docs/reproduction.md's tables are copies of the saved outputs under docs/reproduction/,
-    except two assembled from several of them, whose every "x ± y" must be in one of them."""
+    except three assembled from several of them, whose every "x ± y" must be in one of them."""
     import re
 
     doc = (ROOT / "docs" / "reproduction.md").read_text().splitlines()
     saved = "\n".join(p.read_text() for p in (ROOT / "docs" / "reproduction").glob("*.md"))
-    assembled = ("| difference (README) |", "| quantity | η_n = 1 (default) |")
+    assembled = ("| difference (README) |", "| quantity | η_n = 1 (default) |", "| part | runs |")
     table, checked = None, 0
     for line in doc:
         if not line.startswith("|"):
