@@ -18,8 +18,8 @@ import numpy as np
 
 from jamsweep import forcefit, observables
 
-# the report's "mean value of r_i + r_j" of Sec. IV C, (3/2 + 1/rho) l_u (PHYSICS.md section 6:
-# it matches no 50:50 pair average; tried here as a length unit all the same)
+# the report's "mean value of r_i + r_j" of Sec. IV C, (3/2 + 1/rho) l_u: it matches no 50:50 pair
+# average ((1 + 1/rho)/2 does), but is tried here as a length unit all the same
 REPORT_SCALE = "report (3/2 + 1/rho)"
 FIRST_SHELL_XI = 1.25  # first-shell edges: xi = |x_ij| / (r_i + r_j) below this
 
