@@ -56,6 +56,16 @@ STARTS = tuple((A0, 0.7, a0, 0.3, 0.4) for A0 in (0.05, 0.4) for a0 in (0.25, 0.
 )
 
 
+def histogram(scaled_forces: np.ndarray, bins: int, f_max: float) -> tuple:
+    """(bin centres, density, Poisson error of the density) of f* on [0, f_max): what Eq. 15
+    is fitted to (an empty bin gets the error of one count)."""
+    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
+    width = np.diff(edges)
+    n = len(scaled_forces)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return mid, counts / (n * width), np.sqrt(np.maximum(counts, 1)) / (n * width)
+
+
 def _fit_scaled(
     scaled_forces: np.ndarray,
     bins: int,
@@ -67,12 +77,7 @@ def _fit_scaled(
     that exponent is held fixed (popt still has all five, pcov is that of the other four)."""
     from scipy.optimize import curve_fit
 
-    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
-    width = np.diff(edges)
-    n = len(scaled_forces)
-    density = counts / (n * width)
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    sigma = np.sqrt(np.maximum(counts, 1)) / (n * width)
+    mid, density, sigma = histogram(scaled_forces, bins, f_max)
     free = [0, 1, 2, 3, 4] if a0 is None else [0, 1, 3, 4]
     upper = np.array([10, 10, 5, 10, 10])[free]
 

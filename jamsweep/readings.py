@@ -67,12 +67,8 @@ def chi2_per_dof(scaled_forces: np.ndarray, params, bins: int, f_max: float, n_f
     """chi^2 / dof of Eq. 15 with `params` against the f* histogram that forcefit fits (Poisson
     errors, bins on [0, f_max)): how well a given curve describes the data. `n_free`: how many
     of the parameters were fitted to these data (5 for our fit, 0 for the report's curve)."""
-    counts, edges = np.histogram(scaled_forces, bins=bins, range=(0.0, f_max))
-    width = np.diff(edges)
-    n = len(scaled_forces)
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    sigma = np.sqrt(np.maximum(counts, 1)) / (n * width)
-    resid = (forcefit.force_law(mid, *params) - counts / (n * width)) / sigma
+    mid, density, sigma = forcefit.histogram(scaled_forces, bins, f_max)
+    resid = (forcefit.force_law(mid, *params) - density) / sigma
     return float(np.sum(resid**2) / (bins - n_free))
 
 
@@ -121,10 +117,10 @@ def force_reading_fits(
             bins = int(round(f_max / w))
             fit = forcefit.force_fit(pooled, bins=bins, f_max=f_max)
             row = dict(reading=name, bin_width=w, n_forces=int(pooled.size))
-            row |= {k: fit[k]["value"] for k in forcefit.PARAMS}
+            fitted = [fit[k]["value"] for k in forcefit.PARAMS]
+            row |= dict(zip(forcefit.PARAMS, fitted, strict=True))
             row |= {f"P({f})": v["ours"] for f, v in fit["curve"].items()}
             row["P(first bin), measured"] = first_bin_density(pooled, w)
-            fitted = [fit[k]["value"] for k in forcefit.PARAMS]
             row["chi2/dof, fit"] = chi2_per_dof(pooled, fitted, bins, f_max, n_free=5)
             row["chi2/dof, report's curve"] = chi2_per_dof(
                 pooled, tuple(forcefit.REPORT_FORCE_FIT.values()), bins, f_max, n_free=0

@@ -73,12 +73,13 @@ def verdict(rows: pd.DataFrame) -> str:
     z = rows["sigmas_from_eq8"].to_numpy()
     if np.all(np.abs(z) <= SIGMA_OK):
         return "reproduces Eq. 8"
-    worst = rows.iloc[int(np.argmax(np.abs(z)))]
+    k = int(np.argmax(np.abs(z)))
+    worst = rows.iloc[k]
     close = int(np.sum(np.abs(z) <= SIGMA_OK))
     part = f"matches at {close} of {len(z)} rho; " if close else ""
     return (
         f"{part}ruled out: {worst['phi_c'] - worst['eq8']:+.4f} "
-        f"({z[np.argmax(np.abs(z))]:+.1f} sigma) at rho = {worst['rho']:g}"
+        f"({z[k]:+.1f} sigma) at rho = {worst['rho']:g}"
     )
 
 
