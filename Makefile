@@ -2,19 +2,25 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+# the demo needs the package and its plotting extra; the tests need the test tools too
+DEMO_STAMP := $(VENV)/.installed-demo
+STAMP := $(VENV)/.installed-dev
 
 .PHONY: demo test test-slow stress bench lint clean clean-cache
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+
+$(DEMO_STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[plot]'
+	touch $(DEMO_STAMP)
 
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
-	touch $(STAMP)
+	touch $(STAMP) $(DEMO_STAMP)
 
-demo: $(STAMP)
+demo: $(DEMO_STAMP)
 	$(BIN)/jamsweep plan configs/demo.yaml
 	$(BIN)/jamsweep run configs/demo.yaml
 	$(BIN)/jamsweep reduce results/demo --figures
@@ -35,7 +41,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check jamsweep tests benchmarks
 
 # numba's cache=True does not notice edits to a kernel's callees in other modules: after editing
-# jamsweep/kernel/, clear it (CI always starts from a clean clone).
+# jamsweep/sim/kernel/, clear it (CI always starts from a clean clone).
 clean-cache:
 	find jamsweep -name '*.nbi' -delete -o -name '*.nbc' -delete
 

@@ -3,7 +3,7 @@
     python benchmarks/bisection.py                       # N = 1024, rho = 1.4, seeds 1-5
     python benchmarks/bisection.py --n 1024 --seeds 1 2 3 --resolution 1e-4
 
-The bracket is the nominal phi_c of the laptop campaign +- 0.005 (jamsweep.accuracy), phi_end
+The bracket is the nominal phi_c of the laptop campaign +- 0.005 (jamsweep.bench.accuracy), phi_end
 its top. Relax settings compared: the default hybrid (16 t_u damped, FIRE to 1e-10), a
 cheaper verdict (3 t_u damped, FIRE to 1e-6, at most 2e5 FIRE steps) and FIRE alone (another
 basin: the bench's FIRE rows). Prints one row per
@@ -37,10 +37,10 @@ def main() -> None:
     args = ap.parse_args()
     os.environ["NUMBA_NUM_THREADS"] = "1"
 
-    from jamsweep import shared
-    from jamsweep.accuracy import nominal_phi_c
-    from jamsweep.config import parse_config
-    from jamsweep.grid import expand_grid
+    from jamsweep.bench.accuracy import nominal_phi_c
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.sim import shared
 
     centre = nominal_phi_c(args.rho)
     lo, hi = round(centre - 0.005, 6), round(centre + 0.005, 6)

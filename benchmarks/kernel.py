@@ -24,8 +24,8 @@ from pathlib import Path
 
 
 def _spec(n: int):
-    from jamsweep.config import parse_config
-    from jamsweep.grid import expand_grid
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
 
     cfg = parse_config(
         {"system": {"n_particles": n}, "grid": {"rho": [1.4], "phi": [0.86], "seeds": [1]}}
@@ -35,7 +35,7 @@ def _spec(n: int):
 
 def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
     """Time growth and `relax_steps` of damped relaxation for one N (call in a fresh process)."""
-    from jamsweep.protocol import Scene
+    from jamsweep.sim.scene import Scene
 
     warm_up()  # compile time is never inside the timed phases
     _reset_peak_rss()  # peak memory of the run itself, not of loading or compiling kernels
@@ -112,7 +112,7 @@ def _peak_rss_mb() -> float:
 
 def warm_up() -> float:
     """Compile (or load from cache) every kernel once; returns the seconds it took."""
-    from jamsweep.protocol import run_scene
+    from jamsweep.sim.run import run_scene
 
     t = time.perf_counter()
     spec = _spec(64).model_copy(

@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamsweep import reproduction
-from jamsweep.config import load_config
+from jamsweep.analysis import reproduction
+from jamsweep.campaign.config import load_config
 from jamsweep.files import write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -125,7 +125,7 @@ def collect() -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
 def pressure_extrapolation(runs_csv: Path) -> pd.DataFrame:
     """Per-sample phi_c where p(phi) of a reduced campaign's jammed runs with
     0 < Delta phi <= 0.01 (Delta phi from the z jump) extrapolates linearly to 0."""
-    from jamsweep.accuracy import phi_c_by_pressure
+    from jamsweep.bench.accuracy import phi_c_by_pressure
 
     runs = pd.read_csv(runs_csv).assign(variant="runs")
     runs["delta_phi_nominal"] = runs["delta_phi"]

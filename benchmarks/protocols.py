@@ -27,7 +27,7 @@ POINT = ["rho", "phi", "seed", "n_particles"]
 
 
 def read_campaign(directory: Path) -> pd.DataFrame:
-    from jamsweep.store import StoreError, read_row
+    from jamsweep.campaign.store import StoreError, read_row
 
     rows = []
     for path in sorted((directory / "runs").glob("*.h5")):
@@ -58,7 +58,7 @@ def main() -> None:
     ap.add_argument("dirs", type=Path, nargs="+")
     args = ap.parse_args()
 
-    from jamsweep import fit
+    from jamsweep.analysis import fit
 
     camps = {d.name: read_campaign(d) for d in args.dirs}
     names = list(camps)

@@ -3,11 +3,11 @@
     jamsweep reduce results/laptop                  # first: the run table with delta_phi
     python benchmarks/readings.py results/laptop    # -> docs/reproduction/readings.md
 
-<delta>_G: each reading of jamsweep.readings.delta_g_readings on every unjammed run with
+<delta>_G: each reading of jamsweep.analysis.readings.delta_g_readings on every unjammed run with
 Delta phi < -0.01 (fit.delta_g_below's runs), and the slope of a straight line through them per
-rho (report: 0.357). P(f*): each reading of jamsweep.readings.force_samples on the jammed runs of
-rho = 1.4 with 0 < Delta phi < 0.1 (reduce's collapse range), Eq. 15 fitted at three bin widths,
-beside the report's parameters. Exponents: fit.power_laws over other windows and phi_c
+rho (report: 0.357). P(f*): each reading of jamsweep.analysis.readings.force_samples on the jammed
+runs of rho = 1.4 with 0 < Delta phi < 0.1 (reduce's collapse range), Eq. 15 fitted at three
+bin widths, beside the report's parameters. Exponents: fit.power_laws over other windows and phi_c
 references than reduce's. Nothing is re-run: only /final states and the run table are read.
 """
 
@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamsweep import fit, forcefit, readings
+from jamsweep.analysis import fit, forcefit, readings
+from jamsweep.campaign.store import read_final, run_path
 from jamsweep.files import write_text_atomic
-from jamsweep.store import read_final, run_path
 
 ROOT = Path(__file__).resolve().parent.parent
 FAR_BELOW = 0.01  # as fit.delta_g_below

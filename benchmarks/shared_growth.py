@@ -31,12 +31,12 @@ def main() -> None:
 
     import yaml
 
-    from jamsweep.cli import _warm_numba_cache
-    from jamsweep.config import parse_config
-    from jamsweep.grid import expand_grid
-    from jamsweep.runner import execute_task, tasks
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.runner import execute_task, tasks
+    from jamsweep.cli.execute import warm_numba_cache
 
-    _warm_numba_cache()
+    warm_numba_cache()
     base = yaml.safe_load(args.config.read_text())
     print(f"{args.config}: N = {base['system']['n_particles']}, {len(base['grid']['phi'])} phi")
     print(

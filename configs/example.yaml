@@ -1,5 +1,5 @@
 # Every key jamsweep accepts, with its default and meaning. Units are the report's reduced units
-# (Sec. III B): m_u = m_L(t_0), l_u = sigma_L(t_0), t_u = m_u / eta_n (PHYSICS.md section 2).
+# (Sec. III B): m_u = m_L(t_0), l_u = sigma_L(t_0), t_u = m_u / eta_n (docs/physics.md section 2).
 name: campaign                  # label used in logs and file names
 output: results/campaign        # run directory
 protocol: independent           # independent (each phi grows from its own phi(0), the report's)

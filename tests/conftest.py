@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from numba import njit
 
-from jamsweep.config import parse_config
-from jamsweep.grid import RunSpec, expand_grid
+from jamsweep.campaign.config import parse_config
+from jamsweep.campaign.grid import expand_grid
+from jamsweep.sim.spec import RunSpec
 
 
 def make_spec(**sections) -> RunSpec:
@@ -24,7 +25,7 @@ def make_spec(**sections) -> RunSpec:
 
 def random_disks(n: int, phi: float, rho: float, seed: int):
     """(positions (n, 2), diameters (n,), L) for a 50:50 mixture placed uniformly (overlaps)."""
-    from jamsweep.units import box_length
+    from jamsweep.sim.units import box_length
 
     rng = np.random.default_rng(seed)
     L = box_length(n, phi, rho)

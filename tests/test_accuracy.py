@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from typer.testing import CliRunner
 
-from jamsweep import accuracy
+from jamsweep.bench import accuracy
 from jamsweep.cli import app
 
 

@@ -12,11 +12,13 @@ import pytest
 import yaml
 from conftest import make_spec
 
-from jamsweep.checkpoint import Checkpointer, checkpoint_path
-from jamsweep.config import load_config
-from jamsweep.grid import expand_grid
-from jamsweep.protocol import Interrupted, Scene, run_scene
-from jamsweep.store import read_run, run_path
+from jamsweep.campaign.config import load_config
+from jamsweep.campaign.grid import expand_grid
+from jamsweep.campaign.store import read_run, run_path
+from jamsweep.sim.checkpoint import Checkpointer, checkpoint_path
+from jamsweep.sim.errors import Interrupted
+from jamsweep.sim.run import run_scene
+from jamsweep.sim.scene import Scene
 
 
 class StopAfter(Checkpointer):
@@ -131,7 +133,7 @@ def test_foreign_or_broken_checkpoint_is_ignored(tmp_path):
 def test_failed_checkpoint_write_does_not_fail_the_run(tmp_path, monkeypatch):
     import errno
 
-    import jamsweep.checkpoint as ckpt
+    import jamsweep.sim.checkpoint as ckpt
 
     def full(*a, **k):
         raise OSError(errno.ENOSPC, "No space left on device")
@@ -266,8 +268,8 @@ def test_sigterm_with_two_workers(tmp_path, to):
 
 
 def test_snapshots_survive_a_resume_and_reach_the_file(tmp_path):
-    from jamsweep.runner import execute
-    from jamsweep.store import read_run
+    from jamsweep.campaign.runner import execute
+    from jamsweep.campaign.store import read_run
 
     spec = make_spec(relax={"method": "damped", "max_time": 4.0}, record={"snapshot_interval": 2.0})
     ref = run_scene(spec)

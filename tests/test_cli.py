@@ -3,8 +3,8 @@
 from conftest import write_campaign
 from typer.testing import CliRunner
 
+from jamsweep.campaign.store import read_info
 from jamsweep.cli import app
-from jamsweep.store import read_info
 
 
 def test_run_writes_run_files(tmp_path):

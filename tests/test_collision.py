@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from jamsweep import units
-from jamsweep.kernel.integrate import VX
-from jamsweep.protocol import State
+from jamsweep.sim import units
+from jamsweep.sim.kernel.integrate import VX
+from jamsweep.sim.state import State
 
 RHO = 1.4
 DIAM = {"ss": (1 / RHO, 1 / RHO), "ls": (1.0, 1 / RHO), "ll": (1.0, 1.0)}

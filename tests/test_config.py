@@ -7,9 +7,9 @@ import yaml
 from pydantic import BaseModel
 from typer.testing import CliRunner
 
+from jamsweep.campaign.config import Config, ConfigError, Range, load_config, parse_config
+from jamsweep.campaign.grid import expand_grid
 from jamsweep.cli import app
-from jamsweep.config import Config, ConfigError, Range, load_config, parse_config
-from jamsweep.grid import expand_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 

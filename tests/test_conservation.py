@@ -3,9 +3,11 @@
 import numpy as np
 from conftest import make_spec, random_disks
 
-from jamsweep import units
-from jamsweep.kernel.integrate import MASS, VX, VY
-from jamsweep.protocol import Scene, State, run_scene
+from jamsweep.sim import units
+from jamsweep.sim.kernel.integrate import MASS, VX, VY
+from jamsweep.sim.run import run_scene
+from jamsweep.sim.scene import Scene
+from jamsweep.sim.state import State
 
 
 def momentum(st: State, s: float = 1.0) -> np.ndarray:

@@ -5,9 +5,9 @@ import yaml
 from conftest import write_campaign
 from typer.testing import CliRunner
 
+from jamsweep.campaign.runner import CAMPAIGN_FILE
+from jamsweep.campaign.store import read_info
 from jamsweep.cli import app
-from jamsweep.runner import CAMPAIGN_FILE
-from jamsweep.store import read_info
 
 distributed = pytest.importorskip("dask.distributed")
 

@@ -8,7 +8,7 @@ import pytest
 from conftest import write_campaign
 from typer.testing import CliRunner
 
-from jamsweep import fit, forcefit
+from jamsweep.analysis import fit, forcefit
 from jamsweep.cli import app
 
 

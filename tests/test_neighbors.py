@@ -5,9 +5,10 @@ from conftest import brute_force_pairs, make_spec
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from jamsweep.kernel import contact
-from jamsweep.protocol import Scene, State
-from jamsweep.units import box_length
+from jamsweep.sim.kernel import contact
+from jamsweep.sim.scene import Scene
+from jamsweep.sim.state import State
+from jamsweep.sim.units import box_length
 
 K_N, ETA_N = 1e4, 1.0
 

@@ -1,11 +1,11 @@
-"""Observables on states with known answers (PHYSICS.md section 6)."""
+"""Observables on states with known answers (docs/physics.md section 6)."""
 
 import numpy as np
 import pytest
 from conftest import random_disks
 from scipy.spatial import Delaunay
 
-from jamsweep import observables as obs
+from jamsweep.sim import observables as obs
 
 K_N = 1e4
 
@@ -134,7 +134,7 @@ def test_jammed_packing_from_the_kernel():
     pressure agrees with the kernel's own virial."""
     from conftest import make_spec
 
-    from jamsweep.protocol import run_scene
+    from jamsweep.sim.run import run_scene
 
     res = run_scene(
         make_spec(system={"n_particles": 256}, grid={"phi": [0.9]}, relax={"method": "fire"})

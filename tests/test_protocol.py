@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from conftest import brute_force_pairs, make_spec
 
-from jamsweep import units
-from jamsweep.protocol import Scene, final_phi, run_scene
+from jamsweep.sim import units
+from jamsweep.sim.run import run_scene
+from jamsweep.sim.scene import Scene, final_phi
 
 
 def test_growth_lands_exactly_on_target():
@@ -55,7 +56,7 @@ def test_sample_shares_random_numbers_across_phi():
     sa, sb = make_spec(grid={"phi": [0.84]}), make_spec(grid={"phi": [0.86]})
     assert sa.sample_entropy == sb.sample_entropy and sa.run_id != sb.run_id
     assert make_spec(grid={"seeds": [2]}).sample_entropy != sa.sample_entropy
-    from jamsweep.protocol import initial_configuration
+    from jamsweep.sim.placement import initial_configuration
 
     pa, pb = (initial_configuration(s)[0] / s.box_length for s in (sa, sb))
     same = np.all(np.abs(pa - pb) < 1e-12, axis=1)
@@ -112,7 +113,7 @@ def test_fire_step_cap_is_a_stop_reason():
 
 
 def test_hybrid_lands_in_the_long_damped_runs_basin():
-    """PHYSICS.md section 5: a damped phase, then FIRE, gives the state of the long damped run."""
+    """A damped phase, then FIRE, gives the state of the long damped run (physics.md section 5)."""
     long = run_scene(
         make_spec(
             grid={"phi": [0.9]},
@@ -148,7 +149,7 @@ def test_hybrid_matches_long_damped_near_phi_c(seed):
 
 def test_nonfinite_state_fails_cleanly(monkeypatch):
     """A NaN that appears mid-run stops it with failed:nonfinite, never a crash or a NaN table."""
-    from jamsweep.kernel.integrate import VX
+    from jamsweep.sim.kernel.integrate import VX
 
     orig = Scene._grow
 
@@ -187,7 +188,7 @@ def test_damped_stops_on_kinetic_threshold(measure):
 
 
 def test_network_kinetic_energy_ignores_free_particles():
-    from jamsweep.kernel.integrate import MASS, VX, kinetic_energy, new_particle_array
+    from jamsweep.sim.kernel.integrate import MASS, VX, kinetic_energy, new_particle_array
 
     P = new_particle_array(3)
     P[MASS] = 1.0
@@ -197,7 +198,7 @@ def test_network_kinetic_energy_ignores_free_particles():
 
 
 def test_unjammed_watch():
-    from jamsweep.protocol import UnjammedWatch
+    from jamsweep.sim.stops import UnjammedWatch
 
     t = np.arange(0, 200, 0.1)
     # jammed: static U = 1e-6 while K decays exponentially: never unjammed

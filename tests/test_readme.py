@@ -3,7 +3,9 @@
 import json
 from pathlib import Path
 
-from jamsweep.summary import summary
+import pytest
+
+from jamsweep.analysis.summary import summary
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,3 +26,40 @@ def test_summary_survives_json_nulls():
     fits["exponents"]["mu"]["stderr"] = None  # NaN is written as null
     fits["amplitudes"]["1.4"]["A_z"]["stderr"] = None
     assert "| μ (352 runs)" in summary(fits)
+
+
+def _first_table(text: str, after: str) -> list[str]:
+    lines = text[text.index(after) :].splitlines()
+    start = next(k for k, line in enumerate(lines) if line.startswith("|"))
+    end = next(k for k in range(start, len(lines)) if not lines[k].startswith("|"))
+    return lines[start:end]
+
+
+def test_readme_demo_table_is_what_the_demo_prints():
+    """The demo's excerpt is the head of what `reduce` printed for the committed demo fits
+    (docs/reproduction/demo-fits.json, the `make demo` of this machine)."""
+    fits = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
+    table = _first_table((ROOT / "README.md").read_text(), "`make demo` (44 runs")
+    printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
+    assert len(table) > 10
+    assert table == printed[: len(table)]
+
+
+@pytest.mark.slow
+def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
+    """`make demo` end to end (about 2 minutes on 2 cores): the same fits, bitwise, on this
+    machine. Another CPU may round differently and pick other basins near phi_c."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from jamsweep.cli import app
+
+    cfg = yaml.safe_load((ROOT / "configs/demo.yaml").read_text())
+    cfg["output"] = str(tmp_path / "demo")
+    (tmp_path / "demo.yaml").write_text(yaml.safe_dump(cfg))
+    runner = CliRunner()
+    assert runner.invoke(app, ["run", str(tmp_path / "demo.yaml")]).exit_code == 0
+    assert runner.invoke(app, ["reduce", str(tmp_path / "demo")]).exit_code == 0
+    ours = json.loads((tmp_path / "demo" / "tables" / "fits.json").read_text())
+    committed = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
+    assert summary(ours) == summary(committed)

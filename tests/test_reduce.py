@@ -10,10 +10,10 @@ from conftest import random_disks, write_campaign
 from scipy.optimize import curve_fit
 from typer.testing import CliRunner
 
-from jamsweep import fit, forcefit
-from jamsweep import observables as obs
+from jamsweep.analysis import fit, forcefit
+from jamsweep.analysis.summary import summary
 from jamsweep.cli import app
-from jamsweep.summary import summary
+from jamsweep.sim import observables as obs
 
 
 def test_merged_g_plus_equals_a_direct_coarser_binning():
@@ -130,7 +130,7 @@ def test_reduce_prints_ours_beside_the_report(campaign):
 
 def test_reduce_writes_every_figure_and_its_tables(campaign):
     out, _ = campaign
-    from jamsweep.plots import FIGURES
+    from jamsweep.analysis.plots import FIGURES
 
     for name in FIGURES:
         png = out / "figures" / f"{name}.png"
@@ -182,7 +182,7 @@ def test_readings_script_reproduces_reduce_on_our_reading(campaign, tmp_path):
     import sys
     from pathlib import Path
 
-    from jamsweep import readings
+    from jamsweep.analysis import readings
 
     out, _ = campaign
     script = Path(__file__).parents[1] / "benchmarks" / "readings.py"

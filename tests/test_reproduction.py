@@ -1,5 +1,5 @@
-"""The protocol map's arithmetic (jamsweep.reproduction) and the readings of the report's
-<delta>_G and P(f*) definitions (jamsweep.readings), on planted data and known states."""
+"""The protocol map's arithmetic (jamsweep.analysis.reproduction) and the readings of the report's
+<delta>_G and P(f*) definitions (jamsweep.analysis.readings), on planted data and known states."""
 
 import math
 
@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from jamsweep import readings, reproduction
-from jamsweep.config import parse_config
+from jamsweep.analysis import readings, reproduction
+from jamsweep.campaign.config import parse_config
 
 
 def planted_samples(phi_c_of_rho, rhos=(1.4, 2.4), seeds=5, scatter=5e-4, seed=0):
@@ -156,7 +156,7 @@ def test_force_readings_normalise_as_named():
         > s["network, f / <f> per run (ours)"].size
     )  # rattlers' contacts are in
     # per pair type: mean 1 within each type
-    from jamsweep import observables
+    from jamsweep.sim import observables
 
     c = observables.find_contacts(pos, diam, L)
     nr = observables.remove_rattlers(c)
@@ -208,7 +208,7 @@ def test_force_reading_fits_recover_a_planted_curve():
 
 def test_report_box_phi_and_first_bin():
     # the report's L = sqrt(pi N / 4 phi') for our box L = sqrt(N pi (1 + 1/rho^2) / (8 phi))
-    from jamsweep.units import box_length
+    from jamsweep.sim.units import box_length
 
     L = box_length(1024, 0.84, 1.4)
     assert readings.report_box_phi(0.84, 1.4) == pytest.approx(math.pi * 1024 / (4 * L**2))

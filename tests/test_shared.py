@@ -11,13 +11,17 @@ from conftest import make_spec
 from test_checkpoint import StopAfter
 from typer.testing import CliRunner
 
-from jamsweep import fit, runner, shared
-from jamsweep.checkpoint import Checkpointer
+from jamsweep.analysis import fit
+from jamsweep.campaign import runner
+from jamsweep.campaign.config import load_config
+from jamsweep.campaign.grid import expand_grid
+from jamsweep.campaign.store import read_run, run_path
 from jamsweep.cli import app
-from jamsweep.config import load_config
-from jamsweep.grid import expand_grid
-from jamsweep.protocol import Interrupted, Scene, final_phi, run_scene
-from jamsweep.store import read_run, run_path
+from jamsweep.sim import shared
+from jamsweep.sim.checkpoint import Checkpointer
+from jamsweep.sim.errors import Interrupted
+from jamsweep.sim.run import run_scene
+from jamsweep.sim.scene import Scene, final_phi
 
 RELAX = {"method": "hybrid", "damped_time": 2.0, "force_tolerance": 1e-8}
 
@@ -86,7 +90,7 @@ def test_a_path_that_cannot_start_is_a_note_not_a_crash(tmp_path):
     process too (the failure must survive pickling), and the other samples are unaffected."""
     import pickle
 
-    from jamsweep.protocol import SimulationFailure
+    from jamsweep.sim.errors import SimulationFailure
 
     err = pickle.loads(pickle.dumps(SimulationFailure("failed:init", "RSA placed 10 of 64")))
     assert (err.reason, err.detail) == ("failed:init", "RSA placed 10 of 64")

@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from jamsweep.config import parse_config
-from jamsweep.grid import expand_grid
-from jamsweep.runner import parse_shard, shard
+from jamsweep.campaign.config import parse_config
+from jamsweep.campaign.grid import expand_grid
+from jamsweep.campaign.runner import parse_shard, shard
 
 HERE = Path(__file__).parent / "slurm"
 

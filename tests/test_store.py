@@ -8,10 +8,17 @@ import yaml
 from conftest import make_spec, write_campaign
 from typer.testing import CliRunner
 
+from jamsweep.campaign.runner import execute, plan_runs
+from jamsweep.campaign.store import (
+    SCHEMA_VERSION,
+    StoreError,
+    read_info,
+    read_run,
+    run_path,
+    write_run,
+)
 from jamsweep.cli import app
-from jamsweep.protocol import run_scene
-from jamsweep.runner import execute, plan_runs
-from jamsweep.store import SCHEMA_VERSION, StoreError, read_info, read_run, run_path, write_run
+from jamsweep.sim.run import run_scene
 
 DATA = Path(__file__).parent / "data"
 REQUIRED_ATTRS = [
@@ -141,7 +148,8 @@ def test_lock_keeps_a_second_process_out(tmp_path):
         [
             sys.executable,
             "-c",
-            "import sys, time; from pathlib import Path; from jamsweep.runner import run_lock\n"
+            "import sys, time; from pathlib import Path\n"
+            "from jamsweep.campaign.runner import run_lock\n"
             f"with run_lock(Path({str(tmp_path)!r}), {spec.run_id!r}) as mine:\n"
             "    print(mine, flush=True); time.sleep(30)",
         ],
@@ -211,7 +219,7 @@ def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
     run is reported as a write error and stays pending, so the next invocation redoes it."""
     import errno
 
-    import jamsweep.store as store
+    import jamsweep.campaign.store as store
 
     def no_space(f, res, cfg):
         f.attrs["partial"] = 1
@@ -238,7 +246,7 @@ def test_docs_schema_matches_the_files(tmp_path, result):
     names = set()
     for cell in re.findall(r"^\| ([^|]+) \|", doc, flags=re.M):
         names |= set(re.findall(r"`([^`]+)`", cell))
-    from jamsweep.runner import measure
+    from jamsweep.campaign.runner import measure
 
     result = run_scene(
         make_spec(

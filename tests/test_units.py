@@ -1,12 +1,12 @@
-"""Eqs. 4-6 against PHYSICS.md's table, and the report's box-size slip pinned down."""
+"""Eqs. 4-6 against the table of docs/physics.md, and the report's box-size slip pinned down."""
 
 import math
 
 import pytest
 
-from jamsweep import units
+from jamsweep.sim import units
 
-# PHYSICS.md section 4: rho, t_c(S-S), h, growth steps, e(S-S), e(L-S), e(L-L)
+# docs/physics.md section 4: rho, t_c(S-S), h, growth steps, e(S-S), e(L-S), e(L-L)
 TABLE = [
     (1.2, 0.01851, 1.851e-4, 57_875, 0.974, 0.976, 0.978),
     (1.4, 0.01587, 1.587e-4, 67_520, 0.969, 0.973, 0.978),

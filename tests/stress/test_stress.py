@@ -1,4 +1,4 @@
-"""Numerical stress tests (issue 5, section 3). The unmarked ones run in `make test`; those
+"""Numerical stress tests. The unmarked ones run in `make test`; those
 marked `stress` (minutes: wide sweeps, long undamped runs, N = 131072) in `make stress`."""
 
 import numpy as np
@@ -9,11 +9,13 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from jamsweep import observables, runner, stability
+from jamsweep.bench import stability
+from jamsweep.campaign import runner
+from jamsweep.campaign.config import ConfigError
+from jamsweep.campaign.store import read_run, run_path
 from jamsweep.cli import app
-from jamsweep.config import ConfigError
-from jamsweep.protocol import run_scene
-from jamsweep.store import read_run, run_path
+from jamsweep.sim import observables
+from jamsweep.sim.run import run_scene
 
 stress = pytest.mark.stress
 

@@ -1,0 +1,408 @@
+"""Figures of a reduced campaign (`jamsweep reduce DIR --figures`), drawn from DIR/tables only.
+
+Numbered as the report's figures they reproduce (fig03 is the report's protocol sketch, not a
+result); fig16 shows the unscaled Eq. 16 coefficients against delta_phi (Eqs. 17-21), and
+fig09 also shows g_plus against the bin width. Needs the optional extra `plot` (matplotlib).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from jamsweep.analysis import fit, forcefit
+from jamsweep.files import atomic_path
+
+FIGURES: dict[str, Callable] = {}
+
+
+def figure(name: str):
+    def register(fn):
+        FIGURES[name] = fn
+        return fn
+
+    return register
+
+
+class Tables:
+    """Lazy access to DIR/tables: t.runs, t.fits, t["gxi"] (missing tables are empty)."""
+
+    def __init__(self, directory: Path):
+        self.dir = Path(directory)
+        self._cache: dict = {}
+
+    def __getitem__(self, name: str) -> pd.DataFrame:
+        if name not in self._cache:
+            path = self.dir / f"{name}.csv"
+            ok = path.exists() and path.stat().st_size > 1
+            self._cache[name] = pd.read_csv(path) if ok else pd.DataFrame()
+        return self._cache[name]
+
+    @property
+    def runs(self) -> pd.DataFrame:
+        if "runs" not in self._cache:
+            self._cache["runs"] = pd.read_parquet(self.dir / "runs.parquet")
+        return self._cache["runs"]
+
+    @property
+    def fits(self) -> dict:
+        if "fits" not in self._cache:
+            self._cache["fits"] = json.loads((self.dir / "fits.json").read_text())
+        return self._cache["fits"]
+
+
+def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
+    """Every figure whose tables exist, as out_dir/<name>.png; returns the files written."""
+    import matplotlib
+    import matplotlib.ticker
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t = Tables(tables_dir)
+    written = []
+    for name, draw in FIGURES.items():
+        fig = draw(t, plt)
+        if fig is None:
+            continue
+        for ax in fig.axes:  # minor tick labels on short log axes overlap
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        path = out_dir / f"{name}.png"
+        with atomic_path(path) as tmp:  # a killed reduce leaves no half-drawn figure
+            fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _rho_colors(rhos, plt):
+    cmap = plt.get_cmap("viridis")
+    rhos = sorted(set(rhos))
+    return {r: cmap(i / max(len(rhos) - 1, 1)) for i, r in enumerate(rhos)}
+
+
+def _nearest_run(table: pd.DataFrame, delta_phi: float, rho: float = 1.4) -> pd.DataFrame:
+    """The rows of the run nearest (rho, delta_phi) in a long per-run table."""
+    if table.empty:
+        return table
+    rhos = table["rho"].unique()
+    sub = table[table["rho"] == rhos[np.argmin(np.abs(rhos - rho))]]
+    runs = sub.drop_duplicates("run_id")
+    pick = runs.iloc[int(np.argmin(np.abs(runs["delta_phi"] - delta_phi)))]
+    return sub[sub["run_id"] == pick["run_id"]]
+
+
+@figure("fig01_network")
+def network(t: Tables, plt):
+    seg, disks = t["network"], t["network_disks"]
+    if seg.empty:
+        return None
+    from matplotlib.collections import LineCollection, PatchCollection
+    from matplotlib.patches import Circle
+
+    L = float(seg["box_length"].iloc[0])
+    fig, ax = plt.subplots(figsize=(7, 7))
+    circles = [Circle((r.x, r.y), r.diameter / 2) for r in disks.itertuples()]
+    face = np.where(disks["rattler"].astype(bool), "0.6", "0.92")
+    ax.add_collection(PatchCollection(circles, facecolor=face, edgecolor="0.5", lw=0.3))
+    virt = seg[seg["kind"] == "virtual"]
+    ax.add_collection(
+        LineCollection(
+            virt[["x0", "y0", "x1", "y1"]].to_numpy().reshape(-1, 2, 2),
+            colors="tab:blue",
+            linewidths=0.7,
+            linestyles=(0, (2, 2)),
+        )
+    )
+    real = seg[seg["kind"] == "contact"]
+    f = real["force"].to_numpy()
+    ax.add_collection(
+        LineCollection(
+            real[["x0", "y0", "x1", "y1"]].to_numpy().reshape(-1, 2, 2),
+            colors="tab:red",
+            linewidths=0.3 + 3.0 * f / max(f.max(), 1e-300),
+        )
+    )
+    ax.set(xlim=(0, L), ylim=(0, L), aspect="equal", xticks=[], yticks=[])
+    ax.set_title(
+        f"force chains (red, width ∝ f) and virtual contacts (blue); run {seg['run_id'].iloc[0]}"
+        "\nrattlers dark grey",
+        fontsize=9,
+    )
+    return fig
+
+
+@figure("fig02_phi_c")
+def phi_c(t: Tables, plt):
+    per, samples = t["phi_c"], t["samples"]
+    if per.empty:
+        return None
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.plot(samples["rho"], samples["phi_c"], ".", color="0.6", label="samples")
+    ax.errorbar(per["rho"], per["phi_c"], per["stderr"], fmt="o", capsize=3, label="mean ± s.e.")
+    rho = np.linspace(1.0, 2.6, 100)
+    ws = t.fits.get("weighted_sum", {})
+    if "w1" in ws:
+        ax.plot(rho, ws["w1"] * fit.phi_1(rho) + ws["w2"] * fit.PHI_2, label="Eq. 8, our w")
+    rep = fit.REPORT
+    ax.plot(rho, rep["w1"] * fit.phi_1(rho) + rep["w2"] * fit.PHI_2, "--", label="Eq. 8, report")
+    ax.set(xlabel="ρ", ylabel="φ_c")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _window_points(t: Tables) -> pd.DataFrame:
+    return fit.scaling_window(t.runs)
+
+
+@figure("fig04_scalings")
+def scalings(t: Tables, plt):
+    runs = t.runs[(t.runs["jammed"] == 1) & (t.runs["delta_phi"] > 0)]
+    if runs.empty:
+        return None
+    colors = _rho_colors(runs["rho"], plt)
+    fits = t.fits
+    fig, axes = plt.subplots(2, 2, figsize=(9, 7))
+    for ax, obs in zip(
+        axes.flat, ["mean_overlap", "delta_z", "pressure", "max_overlap"], strict=True
+    ):
+        ename, aname, _ = fit.POWER_LAWS[obs]
+        e = fits.get("exponents", {}).get(ename)
+        for rho, g in runs.groupby("rho"):
+            ax.loglog(g["delta_phi"], g[obs], ".", color=colors[rho], label=f"ρ = {rho:g}")
+            a = fits.get("amplitudes", {}).get(f"{rho:g}", {}).get(aname)
+            if e and a:
+                x = np.geomspace(g["delta_phi"].min(), g["delta_phi"].max(), 20)
+                ax.loglog(x, a["value"] * x ** e["value"], "-", color=colors[rho], lw=0.8)
+        title = f"{obs}: exponent {e['value']:.3f} ± {e['stderr']:.3f}" if e else obs
+        ax.set(xlabel="Δφ", ylabel=obs, title=title)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+@figure("fig05_amplitudes")
+def amplitudes(t: Tables, plt):
+    amps = t.fits.get("amplitudes", {})
+    if not amps:
+        return None
+    names = sorted({a for d in amps.values() for a in d})
+    fig, axes = plt.subplots(1, len(names), figsize=(3 * len(names), 3))
+    for ax, name in zip(np.atleast_1d(axes), names, strict=True):
+        rho = [float(r) for r, d in amps.items() if name in d]
+        v = [d[name]["value"] for d in amps.values() if name in d]
+        se = [d[name]["stderr"] or 0.0 for d in amps.values() if name in d]
+        ax.errorbar(rho, v, se, fmt="o-", capsize=3)
+        ax.set(xlabel="ρ", title=name)
+    fig.tight_layout()
+    return fig
+
+
+@figure("fig06_delta_g")
+def delta_g(t: Tables, plt):
+    runs = t.runs.dropna(subset=["mean_overlap_g"])
+    if runs.empty:
+        return None
+    colors = _rho_colors(runs["rho"], plt)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for rho, g in runs.groupby("rho"):
+        m = g.groupby("phi")["mean_overlap_g"].mean()
+        ax.plot(m.index, m.values, "o-", ms=3, color=colors[rho], label=f"ρ = {rho:g}")
+        d = t.fits.get("delta_g", {}).get(f"{rho:g}")
+        if d:
+            ax.text(
+                0.02,
+                0.95 - 0.06 * list(colors).index(rho),
+                f"ρ = {rho:g}: slope {d['slope']:.3f} (report 0.357)",
+                transform=ax.transAxes,
+                fontsize=7,
+            )
+    ax.set(xlabel="φ", ylabel="⟨δ⟩_G (mean over Delaunay edges)")
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
+
+
+@figure("fig07_gxi")
+def gxi(t: Tables, plt):
+    g = _nearest_run(t["gxi"], 5.25e-2)
+    if g.empty:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.step(g["xi_lo"], g["g"], where="post", lw=0.8)
+    ax.set(
+        xlabel="ξ = r_ij / (r_i + r_j)",
+        ylabel="g(ξ)",
+        yscale="log",
+        title=f"ρ = {g['rho'].iloc[0]:g}, Δφ = {g['delta_phi'].iloc[0]:.3g}",
+    )
+    return fig
+
+
+@figure("fig08_gxi_jump")
+def gxi_jump(t: Tables, plt):
+    if t["gxi"].empty:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
+    for ax, dphi in zip(axes, (-1.74e-2, 2.25e-2), strict=True):
+        g = _nearest_run(t["gxi"], dphi)
+        near = g[(g["xi_lo"] > 0.9) & (g["xi_hi"] < 1.1)]
+        ax.step(near["xi_lo"], near["g"], where="post", lw=0.8)
+        ax.axvline(1.0, color="0.5", lw=0.5)
+        ax.set(
+            xlabel="ξ",
+            ylabel="g(ξ)",
+            title=f"ρ = {g['rho'].iloc[0]:g}, Δφ = {g['delta_phi'].iloc[0]:.3g}",
+        )
+    fig.tight_layout()
+    return fig
+
+
+@figure("fig09_g_plus")
+def g_plus(t: Tables, plt):
+    runs = _window_points(t)
+    if runs.empty or "g_plus_r0.25" not in runs:
+        return None
+    colors = _rho_colors(runs["rho"], plt)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    ok = runs[runs["g_plus_resolved"] == 1]
+    for rho, g in ok.groupby("rho"):
+        axes[0].loglog(
+            g["mean_overlap"], g["g_plus_r0.25"], "o", ms=3, color=colors[rho], label=f"ρ = {rho:g}"
+        )
+    e = t.fits.get("exponents", {}).get("eta_plus")
+    axes[0].set(
+        xlabel="⟨δ⟩",
+        ylabel="g_+ (bin 0.25 ⟨δ⟩/s)",
+        title=f"η+ = {e['value']:.3f} ± {e['stderr']:.3f}" if e else "g_+",
+    )
+    axes[0].legend(fontsize=7)
+    for col, style in (("g_plus_w1", "x"), ("g_plus_w8", "+"), ("g_plus_r0.25", "o")):
+        axes[1].loglog(runs["delta_phi"], runs[col], style, ms=3, label=col)
+    axes[1].set(xlabel="Δφ", ylabel="g_+", title="bin-width dependence (all ρ)")
+    axes[1].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _force_curves(t: Tables):
+    pdf = t["force_pdf"]
+    if pdf.empty:
+        return None, None, None
+    ff = t.fits.get("force_fit", {})
+    keys = [k for k in ff if "A0" in ff[k]]
+    rho = min(keys, key=lambda k: abs(float(k) - 1.4)) if keys else None
+    rhos = pdf["rho"].unique()
+    show_rho = float(rho) if rho else rhos[np.argmin(np.abs(rhos - 1.4))]
+    return pdf[np.isclose(pdf["rho"], show_rho)], (ff[rho] if rho else None), show_rho
+
+
+@figure("fig10_force_pdf")
+def force_pdf(t: Tables, plt):
+    pdf, ff, rho = _force_curves(t)
+    if pdf is None:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for _, g in pdf[pdf["kind"] == "f"].sort_values("delta_phi").groupby("run_id", sort=False):
+        axes[0].plot(
+            0.5 * (g["lo"] + g["hi"]),
+            g["density"],
+            "-",
+            lw=0.8,
+            label=f"Δφ = {g['delta_phi'].iloc[0]:.2g}",
+        )
+    axes[0].set(xlabel="f", ylabel="P(f)", yscale="log", title=f"ρ = {rho:g}")
+    axes[0].legend(fontsize=6)
+    _scaled_panel(axes[1], pdf, ff, np.linspace(0, 5, 200), lambda x: x, "f*")
+    axes[1].set(ylabel="P(f*)")
+    fig.tight_layout()
+    return fig
+
+
+def _scaled_panel(ax, pdf, ff, f_star, xmap, xlabel, log=False):
+    for _, g in pdf[pdf["kind"] == "f*"].groupby("run_id"):
+        ax.plot(xmap(0.5 * (g["lo"] + g["hi"])), g["density"], ".", ms=2, color="0.6")
+    pooled = pdf[pdf["kind"] == "pooled f*"]
+    ax.plot(
+        xmap(0.5 * (pooled["lo"] + pooled["hi"])),
+        pooled["density"],
+        "o",
+        ms=3,
+        label="pooled, 0 < Δφ < 0.1",
+    )
+    if ff:
+        ours = [ff[k]["value"] for k in forcefit.PARAMS]
+        ax.plot(xmap(f_star), forcefit.force_law(f_star, *ours), "-", label="Eq. 15, our fit")
+    rep = list(forcefit.REPORT_FORCE_FIT.values())
+    ax.plot(xmap(f_star), forcefit.force_law(f_star, *rep), "--", label="Eq. 15, report (ρ = 1.4)")
+    ax.set(xlabel=xlabel, yscale="log" if log else "linear")
+    ax.legend(fontsize=7)
+
+
+@figure("fig11_force_log")
+def force_log(t: Tables, plt):
+    pdf, ff, rho = _force_curves(t)
+    if pdf is None:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    f_star = np.linspace(1e-3, 5, 200)
+    _scaled_panel(axes[0], pdf, ff, f_star, lambda x: x, "f*", log=True)
+    _scaled_panel(axes[1], pdf, ff, f_star, lambda x: x**2, "f*²", log=True)
+    axes[0].set(ylabel=f"P(f*), ρ = {rho:g}")
+    fig.tight_layout()
+    return fig
+
+
+@figure("fig12_force_params")
+def force_params(t: Tables, plt):
+    ff = {float(k): v for k, v in t.fits.get("force_fit", {}).items() if "A0" in v}
+    if not ff:
+        return None
+    rho = sorted(ff)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for k in forcefit.PARAMS:
+        ax = axes[1] if k == "a2" else axes[0]
+        v = [ff[r][k]["value"] for r in rho]
+        se = [ff[r][k]["stderr"] for r in rho]
+        line = ax.errorbar(rho, v, se, fmt="o-", capsize=3, label=k)
+        ax.plot([1.4], [forcefit.REPORT_FORCE_FIT[k]], "*", ms=10, color=line[0].get_color())
+    for ax in axes:
+        ax.set(xlabel="ρ")
+        ax.legend(fontsize=7, title="★ report, ρ = 1.4", title_fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+@figure("fig16_force_coefficients")
+def force_coefficients(t: Tables, plt):
+    c = t["force_coefficients"]
+    if c.empty:
+        return None
+    fc = t.fits.get("force_coefficients", {})
+    colors = _rho_colors(c["rho"], plt)
+    fig, axes = plt.subplots(1, 4, figsize=(14, 3.5))
+    for ax, (col, (ename, aname, _)) in zip(axes, forcefit.COEFFICIENT_LAWS.items(), strict=True):
+        e = fc.get("exponents", {}).get(ename)
+        for rho, g in c.groupby("rho"):
+            pos = g[g[col] > 0]
+            ax.loglog(pos["delta_phi"], pos[col], ".", color=colors[rho], label=f"ρ = {rho:g}")
+            a = fc.get("amplitudes", {}).get(f"{rho:g}", {}).get(aname)
+            if e and a and len(pos):
+                x = np.geomspace(pos["delta_phi"].min(), pos["delta_phi"].max(), 20)
+                ax.loglog(x, a["value"] * x ** e["value"], "-", color=colors[rho], lw=0.8)
+        want = forcefit.REPORT_COEFFICIENT_EXPONENTS[ename]
+        if col == "B1":
+            ax.set(xlabel="Δφ", title="B1 (exponent per ρ: see the summary)")
+            continue
+        ax.set(
+            xlabel="Δφ",
+            title=f"{col}: {e['value']:.2f} ± {e['stderr']:.2f} (report {want:.2f})" if e else col,
+        )
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,305 @@
+"""Campaign directory -> tidy tables -> fits: DIR/tables/runs.{csv,parquet}, DIR/tables/fits.json
+and the small tables the figures are drawn from (analysis.figtables, analysis.plots).
+
+One row per complete run (spec fields, final measures, observables); failed and unreadable files
+are counted and listed, never silently dropped. With `binning` (reduce --recompute) every
+observable is computed afresh from /final instead of read from /observables. The fits are in
+jamsweep.analysis.fit and jamsweep.analysis.forcefit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from jamsweep.analysis import figtables, fit, forcefit
+from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
+from jamsweep.files import atomic_path, write_text_atomic
+from jamsweep.sim import observables
+
+TABLES = "tables"
+# g_plus (docs/physics.md section 6). Its stored value uses the run's fixed fine bins, which are too
+# wide once <delta> is small (the peak is unresolved, g_plus too low) and too narrow far above
+# phi_c (few contacts per bin: the maximum of noisy bins is biased high); both flatten the fitted
+# eta_plus. reduce therefore also computes g_plus at a bin width that is a fixed fraction of the
+# contacts' spread in xi, <delta> / s (s = r_i + r_j, mean (1 + 1/rho) / 2 for 50:50 pairs):
+# the same relative resolution, and so the same bias, at every delta_phi. The width is the
+# recorded fine width merged by a power of two; runs whose fine width is coarser than the target
+# are marked unresolved and left out of the eta_plus fit. GPLUS_RESOLUTIONS are the fractions
+# tried (the first is used), so the fit's dependence on the choice is shown, not assumed.
+GPLUS_RESOLUTIONS = (0.25, 0.125, 0.5)
+GPLUS_FACTORS = (1, 2, 4, 8)  # fixed merges of the fine bins, for the convergence table
+COLLAPSE_MAX_DELTA_PHI = 0.1  # report: P(f*) collapses for delta_phi < 1e-1
+
+Track = Callable[[Iterable, int, str], Iterable]
+
+
+def _no_track(items: Iterable, total: int, what: str) -> Iterable:
+    return items
+
+
+@dataclass
+class Reduced:
+    runs: pd.DataFrame
+    samples: pd.DataFrame
+    per_rho: pd.DataFrame
+    fits: dict
+    failed: list[dict] = field(default_factory=list)
+    unreadable: list[str] = field(default_factory=list)
+    figure_tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+
+class RunArrays:
+    """The per-run arrays (forces, g(xi)) of a campaign: read from each run file, or, when
+    recomputed, kept from the recomputation (memory: one copy of every run's forces)."""
+
+    def __init__(self, directory: Path):
+        self.directory = Path(directory)
+        self.recomputed: dict[str, dict] = {}
+
+    def __call__(self, run_id: str) -> dict:
+        if run_id in self.recomputed:
+            return self.recomputed[run_id]
+        return read_arrays(run_path(self.directory, run_id))
+
+    def final(self, run_id: str) -> dict:
+        return read_final(run_path(self.directory, run_id))
+
+
+def g_plus_columns(arrays: dict, row: dict) -> dict:
+    """g_plus at fixed merges of the fine bins, and at the resolution-matched widths."""
+    out = {f"g_plus_w{k}": float("nan") for k in GPLUS_FACTORS}
+    for kappa in GPLUS_RESOLUTIONS:
+        out[f"g_plus_r{kappa:g}"] = float("nan")
+    out |= {"g_plus_bin": float("nan"), "g_plus_resolved": 0}
+    if "gxi/edges" not in arrays:
+        return out
+    e, g = arrays["gxi/edges"], arrays["gxi/values"]
+    out |= {f"g_plus_w{k}": observables.g_plus_merged(e, g, k) for k in GPLUS_FACTORS}
+    fine = float(np.diff(e)[np.flatnonzero(e[1:] <= 1.0 + 1e-12)[-1]])
+    spread = row.get("mean_overlap", 0.0) / (0.5 * (1.0 + 1.0 / row["rho"]))
+    for kappa in GPLUS_RESOLUTIONS:
+        target = kappa * spread
+        factor = 2 ** int(np.floor(np.log2(target / fine))) if target >= fine else 1
+        out[f"g_plus_r{kappa:g}"] = observables.g_plus_merged(e, g, factor)
+        if kappa == GPLUS_RESOLUTIONS[0]:
+            out["g_plus_bin"] = factor * fine
+            out["g_plus_resolved"] = int(target >= fine)
+    return out
+
+
+def collect(
+    directory: Path,
+    binning: observables.GxiBinning | None = None,
+    track: Track = _no_track,
+) -> tuple[pd.DataFrame, list[dict], list[str], RunArrays]:
+    """(complete runs, failed runs, unreadable files, their arrays) of DIR/runs/*.h5."""
+    rows, failed, unreadable = [], [], []
+    arrays = RunArrays(directory)
+    paths = sorted((Path(directory) / RUNS).glob("*.h5"))
+    verb = "recomputing observables" if binning else "reading runs"
+    for path in track(paths, len(paths), verb):
+        try:
+            row = read_row(path)
+            if row.get("status") != "complete":
+                failed.append(row)
+                continue
+            if binning is not None:
+                st = read_final(path)
+                scalars, arr = observables.compute(
+                    st["positions"], st["diameters"], st["box_length"], st["k_n"], binning
+                )
+                row |= scalars
+                arrays.recomputed[row["run_id"]] = arr
+            else:
+                arr = read_arrays(path)
+        except (StoreError, OSError, KeyError) as err:
+            unreadable.append(str(err) if isinstance(err, StoreError) else f"{path}: {err}")
+            continue
+        rows.append(row | g_plus_columns(arr, row))
+    return pd.DataFrame(rows), failed, unreadable, arrays
+
+
+def reduce(
+    directory: Path | str,
+    binning: observables.GxiBinning | None = None,
+    track: Track = _no_track,
+) -> Reduced:
+    """All runs of a campaign directory reduced into tables and fits (what `jamsweep reduce`
+    writes and prints); `binning` recomputes the observables from /final with those g(xi) bins."""
+    directory = Path(directory)
+    runs, failed, unreadable, arrays = collect(directory, binning, track)
+    if runs.empty or "jammed" not in runs:
+        raise StoreError(f"{directory}: no complete runs with observables to reduce")
+    samples = fit.phi_c_per_sample(runs)
+    runs = fit.add_delta_phi(runs, samples)
+    per_rho = fit.phi_c_per_rho(samples)
+    window = fit.scaling_window(runs)
+    resolved = window["g_plus_resolved"] == 1
+    matched = window.assign(g_plus=window[f"g_plus_r{GPLUS_RESOLUTIONS[0]:g}"].where(resolved))
+    forces = _collapsed_forces(arrays, runs)
+    force_fits, pooled = _force_fits(forces, runs)
+    coefficients = _force_coefficients(forces, runs, force_fits)
+    fits = {
+        "phi_c": {
+            f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
+            for r in per_rho.itertuples()
+        },
+        "phi_c_method": "z_jump: midpoint of the bracket between the highest unjammed and the "
+        "lowest jammed phi of each sample; stderr = bracket / sqrt(12)",
+        "weighted_sum": fit.weighted_sum(per_rho),
+        **fit.power_laws(matched),
+        "g_plus_convergence": _g_plus_convergence(window),
+        "delta_g": fit.delta_g_below(runs),
+        "force_fit": force_fits,
+        "force_coefficients": _coefficient_scalings(coefficients, force_fits),
+        "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
+        "log-log least squares, exponent shared by all rho, amplitude per rho; "
+        "stderr from 200 bootstrap resamplings of samples within each rho; eta_plus from "
+        f"g_plus at bin width {GPLUS_RESOLUTIONS[0]:g} <delta>/s, resolved runs only",
+        "observables": "recomputed from /final" if binning else "as stored in /observables",
+        "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
+        "warnings": fit.mixed_protocols(runs),
+    }
+    tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
+    return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)
+
+
+def _g_plus_convergence(window: pd.DataFrame) -> dict:
+    """eta_plus against the bin width: fixed merges of the recorded fine bins (every run), and
+    resolution-matched widths (resolved runs)."""
+
+    def eta(column, rows):
+        res = fit.power_laws(rows.assign(g_plus=rows[column]), laws=_ETA_ONLY)
+        return res["exponents"].get("eta_plus")
+
+    resolved = window[window["g_plus_resolved"] == 1]
+    fixed = {f"{k}x fine width": eta(f"g_plus_w{k}", window) for k in GPLUS_FACTORS}
+    matched = {f"{r:g} <delta>/s": eta(f"g_plus_r{r:g}", resolved) for r in GPLUS_RESOLUTIONS}
+    return {
+        "n_window": int(len(window)),
+        "n_resolved": int(len(resolved)),
+        "eta_plus_fixed_bins": {k: v for k, v in fixed.items() if v},
+        "eta_plus_matched_bins": {k: v for k, v in matched.items() if v},
+    }
+
+
+_ETA_ONLY = {"g_plus": fit.POWER_LAWS["g_plus"]}
+
+
+def _collapsed(runs: pd.DataFrame) -> pd.DataFrame:
+    """Jammed runs in the P(f*) collapse range 0 < delta_phi < 0.1."""
+    return runs[
+        (runs["jammed"] == 1)
+        & (runs["delta_phi"] > 0)
+        & (runs["delta_phi"] < COLLAPSE_MAX_DELTA_PHI)
+    ]
+
+
+def _collapsed_forces(arrays: RunArrays, runs: pd.DataFrame) -> dict[str, np.ndarray]:
+    """run_id -> network forces of every collapsed run, each file read once."""
+    return {r: arrays(r).get("forces", np.empty(0)) for r in _collapsed(runs)["run_id"]}
+
+
+def _force_fits(
+    forces: dict[str, np.ndarray], runs: pd.DataFrame
+) -> tuple[dict, dict[str, np.ndarray]]:
+    """Eq. 15 per rho over the collapsed runs, f* = f / <f> of each run, pooled; and the
+    pooled f* per rho (for the figures)."""
+    out, pooled_by_rho = {}, {}
+    for rho, g in _collapsed(runs).groupby("rho"):
+        pooled = []
+        for run_id in g["run_id"]:
+            f = forces[run_id]
+            if f.size:
+                pooled.append(f / f.mean())
+        if not pooled:
+            continue
+        key = f"{rho:g}"
+        pooled_by_rho[key] = np.concatenate(pooled)
+        try:
+            out[key] = forcefit.force_fit(pooled_by_rho[key]) | {"n_runs": len(pooled)}
+        except RuntimeError as err:  # curve_fit did not converge: say so, keep the rest
+            out[key] = {"note": f"fit failed: {err}"}
+    return out, pooled_by_rho
+
+
+def _force_coefficients(
+    forces_of: dict[str, np.ndarray], runs: pd.DataFrame, force_fits: dict
+) -> pd.DataFrame:
+    """Eq. 16 per collapsed run, one row each (NaN where a fit did not converge): b0 from the
+    free fit; B0, B1, b1, b2 from the fit with b0 held at the pooled a0 of the run's rho."""
+    rows = []
+    for r in _collapsed(runs).itertuples():
+        forces = forces_of[r.run_id]
+        pooled = force_fits.get(f"{r.rho:g}", {})
+        start = [pooled[k]["value"] for k in forcefit.PARAMS] if "A0" in pooled else None
+        free = forcefit.unscaled_coefficients(forces, start=start) or {}
+        held = {}
+        if start is not None:
+            held = forcefit.unscaled_coefficients(forces, a0=start[2], start=start) or {}
+        row = dict(run_id=r.run_id, rho=r.rho, seed=r.seed, n_particles=r.n_particles)
+        row |= dict(delta_phi=r.delta_phi, b0=free.get("b0", np.nan))
+        row |= {k: held.get(k, np.nan) for k in ("B0", "B1", "b1", "b2", "mean_force")}
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _coefficient_scalings(coefficients: pd.DataFrame, force_fits: dict) -> dict:
+    """Eqs. 17-21: power laws of B0, B1, b1, b2 in delta_phi (shared exponents, amplitudes per
+    rho) and b0 against the pooled a0 (Eq. 19)."""
+    if coefficients.empty:
+        return {"note": "no jammed runs with 0 < delta_phi < 0.1"}
+    ok = coefficients.dropna(subset=["b2"])  # the fit converged (NaN elsewhere: at a bound)
+    laws = {k: forcefit.COEFFICIENT_LAWS[k] for k in forcefit.SHARED_COEFFICIENTS}
+    out = fit.power_laws(ok, laws=laws, report=forcefit.REPORT_COEFFICIENT_EXPONENTS)
+    out["n_fitted"], out["n_failed"] = int(len(ok)), int(len(coefficients) - len(ok))
+    out["note"] = (
+        "B0, B1, b1, b2 with b0 held at the pooled a0 of each rho; b0 from free fits; B1's "
+        "exponent per rho (Eq. 18: -(1 + a0) depends on rho); b1 > 0 only counted, so where "
+        "the pooled a1 is consistent with 0 its exponent has nothing to measure"
+    )
+    out["B1"], out["b0"] = {}, {}
+    for rho, g in coefficients.dropna(subset=["b0"]).groupby("rho"):
+        key = f"{rho:g}"
+        a0 = force_fits.get(key, {}).get("a0", {}).get("value", float("nan"))
+        b1 = fit.power_laws(g.dropna(subset=["B1"]), laws={"B1": forcefit.COEFFICIENT_LAWS["B1"]})[
+            "exponents"
+        ].get("B1")
+        if b1:
+            out["B1"][key] = b1 | {"predicted": -(1.0 + a0), "report": None}
+        out["b0"][key] = {
+            "mean": float(g["b0"].mean()),
+            "stderr": float(g["b0"].std(ddof=1) / math.sqrt(len(g))) if len(g) > 1 else math.nan,
+            "pooled_a0": a0,
+        }
+    return out
+
+
+def _clean(obj):
+    """JSON without NaN (null instead)."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_tables(directory: Path, red: Reduced) -> Path:
+    out = Path(directory) / TABLES
+    out.mkdir(exist_ok=True)
+    write_text_atomic(out / "runs.csv", red.runs.to_csv(index=False))
+    with atomic_path(out / "runs.parquet") as tmp:
+        red.runs.to_parquet(tmp, index=False)
+    write_text_atomic(out / "samples.csv", red.samples.to_csv(index=False))
+    write_text_atomic(out / "phi_c.csv", red.per_rho.to_csv(index=False))
+    for name, table in red.figure_tables.items():
+        write_text_atomic(out / f"{name}.csv", table.to_csv(index=False))
+    write_text_atomic(out / "fits.json", json.dumps(_clean(red.fits), indent=1))
+    return out

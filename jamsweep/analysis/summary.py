@@ -1,0 +1,165 @@
+"""The reduce summary: fits.json as Markdown tables, ours beside the report's (docs/physics.md
+section 7), readable in a terminal and pasteable into a README as printed."""
+
+from __future__ import annotations
+
+import math
+
+from jamsweep.analysis import fit, forcefit
+
+
+def _pm(value, stderr=None, digits=3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    if stderr is None or not math.isfinite(stderr):
+        return f"{value:.{digits}f}"
+    return f"{value:.{digits}f} ± {stderr:.{digits}f}"
+
+
+def _pm_sig(value, stderr) -> str:
+    """value ± stderr with the value rounded to the stderr's second significant digit."""
+    if value is None or stderr is None or not (math.isfinite(value) and math.isfinite(stderr)):
+        return _pm(value)
+    if stderr <= 0:
+        return _pm(value)
+    digits = max(0, 1 - int(math.floor(math.log10(stderr))))
+    return f"{value:.{digits}f} ± {stderr:.{digits}f}"
+
+
+def _table(header: list[str], rows: list[list[str]]) -> list[str]:
+    widths = [max(len(str(c)) for c in col) for col in zip(header, *rows, strict=True)]
+
+    def line(cells):
+        return "| " + " | ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=True)) + " |"
+
+    return [line(header), "|" + "|".join("-" * (w + 2) for w in widths) + "|"] + [
+        line(r) for r in rows
+    ]
+
+
+def _report_model(rho: float) -> float:
+    return float(fit.REPORT["w1"] * fit.phi_1(rho) + fit.REPORT["w2"] * fit.PHI_2)
+
+
+def main_rows(fits: dict) -> list[list[str]]:
+    rows = []
+    for rho, d in fits.get("phi_c", {}).items():
+        rows.append(
+            [
+                f"φ_c(ρ = {rho}), z jump, {d['n_samples']} samples",
+                _pm(d["value"], d["stderr"], 4),
+                f"{_report_model(float(rho)):.4f} (Eq. 8)",
+            ]
+        )
+    ws = fits.get("weighted_sum", {})
+    for w in ("w1", "w2"):
+        if w in ws:
+            rows.append([f"{w} (Eq. 8)", _pm(ws[w], ws[f"{w}_stderr"], 4), f"{fit.REPORT[w]}"])
+    names = {"mu": "μ", "zeta": "ζ", "psi": "ψ", "lambda": "λ", "eta_plus": "η+"}
+    for key, e in fits.get("exponents", {}).items():
+        label = f"{names.get(key, key)} ({e.get('n_points', '?')} runs)"
+        rows.append([label, _pm(e["value"], e["stderr"]), f"{e['report']}"])
+    for rho, d in fits.get("delta_g", {}).items():
+        rows.append(
+            [
+                f"d⟨δ⟩_G/dφ below φ_c, ρ = {rho}",
+                _pm(d["slope"], d["slope_stderr"]),
+                f"{d['report_slope']}",
+            ]
+        )
+    return rows
+
+
+def force_rows(fits: dict) -> list[list[str]]:
+    rows = []
+    ff = fits.get("force_fit", {})
+    for rho, d in ff.items():
+        if "A0" not in d:
+            rows.append([f"P(f*) fit, ρ = {rho}", d.get("note", ""), ""])
+            continue
+        for k in forcefit.PARAMS:
+            report = f"{forcefit.REPORT_FORCE_FIT[k]}" if rho == "1.4" else "—"
+            rows.append([f"{k} (Eq. 15), ρ = {rho}", _pm(d[k]["value"], d[k]["stderr"]), report])
+    near = _nearest(ff, 1.4)
+    if near is not None and "curve" in ff[near]:
+        for f_star, c in ff[near]["curve"].items():
+            rows.append(
+                [f"P(f* = {f_star}) from the fit, ρ = {near}", _pm(c["ours"]), _pm(c["report"])]
+            )
+    fc = fits.get("force_coefficients", {})
+    # b1 = a1 / <f> has no scale to measure where the pooled a1 is consistent with zero
+    a1_zero = [r for r, d in ff.items() if "a1" in d and d["a1"]["value"] < 2 * d["a1"]["stderr"]]
+    for key, e in fc.get("exponents", {}).items():
+        caveat = f" (a1 ≈ 0 at ρ = {', '.join(a1_zero)})" if key == "b1" and a1_zero else ""
+        rows.append(
+            [
+                f"{key} ∝ Δφ^x (Eq. 16-21), {e['n_points']} runs{caveat}",
+                _pm(e["value"], e["stderr"]),
+                f"{e['report']:.2f}",
+            ]
+        )
+    for rho, e in fc.get("B1", {}).items():
+        rows.append(
+            [
+                f"B1 ∝ Δφ^x (Eq. 18), ρ = {rho}, {e['n_points']} runs",
+                _pm(e["value"], e["stderr"]),
+                f"-(1 + a0) = {e['predicted']:.2f}",
+            ]
+        )
+    for rho, d in fc.get("b0", {}).items():
+        rows.append(
+            [
+                f"b0 (Eq. 19: = a0), ρ = {rho}",
+                _pm(d["mean"], d["stderr"]),
+                f"a0 = {_pm(d['pooled_a0'])}",
+            ]
+        )
+    return rows
+
+
+def _nearest(d: dict, rho: float) -> str | None:
+    keys = [k for k in d if "A0" in d[k]]
+    return min(keys, key=lambda k: abs(float(k) - rho)) if keys else None
+
+
+def amplitude_rows(fits: dict) -> tuple[list[str], list[list[str]]]:
+    amps = fits.get("amplitudes", {})
+    names = sorted({a for d in amps.values() for a in d})
+    rows = [
+        [rho] + [_pm_sig(d[a]["value"], d[a]["stderr"]) if a in d else "—" for a in names]
+        for rho, d in amps.items()
+    ]
+    return ["ρ"] + names, rows
+
+
+def summary(fits: dict) -> str:
+    """The whole summary, as printed by `jamsweep reduce`."""
+    c = fits.get("counts", {})
+    out = [
+        f"{c.get('complete', 0)} complete runs ({fits.get('observables', '')}); "
+        f"{c.get('failed', 0)} failed, {c.get('unreadable', 0)} unreadable",
+        "",
+    ]
+    out += _table(["quantity", "jamsweep", "report"], main_rows(fits))
+    g = fits.get("g_plus_convergence", {})
+    if g:
+        out += [
+            "",
+            f"η+ against the g(ξ) bin width ({g['n_resolved']} of {g['n_window']} runs resolved):",
+        ]
+        rows = [
+            [k, _pm(v["value"], v["stderr"])]
+            for k, v in {
+                **g.get("eta_plus_matched_bins", {}),
+                **g.get("eta_plus_fixed_bins", {}),
+            }.items()
+        ]
+        out += _table(["bin width", "η+"], rows)
+    rows = force_rows(fits)
+    if rows:
+        out += [""] + _table(["force distribution", "jamsweep", "report"], rows)
+    header, rows = amplitude_rows(fits)
+    if rows:
+        out += ["", "critical amplitudes per ρ (report: smallest near ρ = 1.8):"]
+        out += _table(header, rows)
+    return "\n".join(out)

@@ -1,0 +1,201 @@
+"""Campaign configuration: pydantic v2 models and the one YAML reader (`load_config`).
+
+Every key has a default (see configs/example.yaml, which lists them all with comments); unknown
+keys are errors; every error names the file, the field path and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from jamsweep.sim.settings import FrozenModel, Integration, Observables, Relax
+
+
+class ConfigError(ValueError):
+    """A config file that cannot be used; the message names the file and the field."""
+
+
+# Largest damping ratio zeta = eta_0 / sqrt(k_n / m_ij) accepted (for the S-S pair, the most
+# damped): beyond it the dashpot, not the spring, limits the explicit time step, and
+# h = dt_fraction * t_c (Eq. 5) grows without bound as zeta -> 1. The report's zeta is 0.005-0.02.
+MAX_DAMPING_RATIO = 0.5
+
+
+class Range(FrozenModel):
+    """Inclusive range: `{start, stop, num}` (linspace) or `{start, stop, step}`."""
+
+    start: float
+    stop: float
+    num: int | None = Field(default=None, ge=1)
+    step: float | None = Field(default=None, gt=0)
+
+    @model_validator(mode="after")
+    def _one_of_num_step(self) -> Range:
+        if (self.num is None) == (self.step is None):
+            raise ValueError("give exactly one of 'num' or 'step'")
+        if self.stop < self.start:
+            raise ValueError(f"stop ({self.stop}) must be >= start ({self.start})")
+        if self.num == 1 and self.stop != self.start:
+            raise ValueError("num = 1 gives only 'start': use num >= 2 or a list")
+        return self
+
+    def values(self) -> list[float]:
+        if self.num is not None:
+            return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
+        n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
+        return [self.start + k * self.step for k in range(n)]
+
+
+# one range, or a list of values and ranges (e.g. sparse far from phi_c, dense near it)
+FloatAxis = list[float | Range] | Range
+
+
+def _axis_values(axis: FloatAxis) -> list[float]:
+    parts = [axis] if isinstance(axis, Range) else axis
+    values = [v for p in parts for v in (p.values() if isinstance(p, Range) else [p])]
+    # Canonical floats: linspace round-off must not create new run ids (0.8250000000000001).
+    return [float(f"{v:.12g}") for v in values]
+
+
+class System(FrozenModel):
+    n_particles: int = Field(default=1024, ge=2, description="N, a 50:50 large/small mixture")
+
+    @field_validator("n_particles")
+    @classmethod
+    def _even(cls, n: int) -> int:
+        if n % 2:
+            raise ValueError(f"must be even for a 50:50 mixture, got {n}")
+        return n
+
+
+class Grid(FrozenModel):
+    rho: FloatAxis = Field(default_factory=lambda: [1.4], description="size ratio sigma_L/sigma_S")
+    phi: FloatAxis = Field(default_factory=lambda: [0.86], description="target area fraction")
+    seeds: list[Annotated[int, Field(ge=0)]] | Range = Field(default_factory=lambda: [1])
+
+    def rho_values(self) -> list[float]:
+        return _axis_values(self.rho)
+
+    def phi_values(self) -> list[float]:
+        return _axis_values(self.phi)
+
+    def seed_values(self) -> list[int]:
+        if isinstance(self.seeds, Range):
+            return [int(round(v)) for v in self.seeds.values()]
+        return list(self.seeds)
+
+    @model_validator(mode="after")
+    def _ranges(self) -> Grid:
+        rhos, phis, seeds = self.rho_values(), self.phi_values(), self.seed_values()
+        for name, vals in (("rho", rhos), ("phi", phis), ("seeds", seeds)):
+            if not vals:
+                raise ValueError(f"grid.{name} is empty")
+            if len(set(vals)) != len(vals):
+                twice = sorted({v for v in vals if vals.count(v) > 1})
+                raise ValueError(f"grid.{name} has repeated values: {twice}")
+        if bad := [r for r in rhos if not r >= 1.0]:
+            raise ValueError(f"grid.rho must be >= 1 (sigma_L/sigma_S), got {bad}")
+        if bad := [p for p in phis if not 0.0 < p < 1.0]:
+            raise ValueError(f"grid.phi must be in (0, 1), got {bad}")
+        if bad := [s for s in seeds if s < 0]:
+            raise ValueError(f"grid.seeds must be >= 0, got {bad}")
+        return self
+
+
+class Contact(FrozenModel):
+    k_n: float = Field(default=1.0e4, gt=0, description="spring constant, m_u/t_u^2")
+    eta_n: float = Field(default=1.0, ge=0, description="dashpot coefficient, m_u/t_u")
+
+
+class Growth(FrozenModel):
+    rate: float = Field(default=0.04, gt=0, description="g_r of Eq. 2, 1/t_u")
+    initial_fraction: float = Field(default=0.7, gt=0, lt=1, description="sigma(0)/sigma(t_0)")
+    init: Literal["rsa", "random"] = "rsa"
+
+
+class Record(FrozenModel):
+    series_interval: float = Field(default=0.5, gt=0, description="time-series sampling, t_u")
+    snapshot_interval: float = Field(
+        default=0.0, ge=0, description="full snapshots every this many t_u (0: none)"
+    )
+
+
+class Config(FrozenModel):
+    name: str = "campaign"
+    output: Path = Path("results/campaign")
+    protocol: Literal["independent", "shared-growth"] = Field(
+        default="independent",
+        description="independent: each phi grows from its own phi(0), as in the report; "
+        "shared-growth: one growth path per sample to the grid's highest phi, each phi "
+        "branching off it (docs/protocol.md)",
+    )
+    system: System = System()
+    grid: Grid = Grid()
+    contact: Contact = Contact()
+    growth: Growth = Growth()
+    integration: Integration = Integration()
+    relax: Relax = Relax()
+    record: Record = Record()
+    observables: Observables = Observables()
+
+    @model_validator(mode="after")
+    def _contact_resolved(self) -> Config:
+        from jamsweep.sim.units import damping_ratio, pair_mass
+
+        k_n, eta_n = self.contact.k_n, self.contact.eta_n
+        for rho in self.grid.rho_values():
+            zeta = damping_ratio(k_n, eta_n, pair_mass(rho, "ss"))
+            if zeta > MAX_DAMPING_RATIO:
+                raise ValueError(
+                    f"contact.eta_n = {eta_n:g} with contact.k_n = {k_n:g} gives a damping ratio "
+                    f"{zeta:.3g} > {MAX_DAMPING_RATIO} for the small-small pair at rho = {rho:g} "
+                    "(the report's is ~0.01): lower contact.eta_n or raise contact.k_n"
+                )
+        return self
+
+
+def _format_error(path: Path, err: ValidationError) -> str:
+    lines = [f"{path}: invalid configuration ({err.error_count()} error(s))"]
+    for e in err.errors():
+        loc = ".".join(
+            str(p) for p in e["loc"] if not str(p).startswith(("list[", "Range", "function"))
+        )
+        got = e.get("input")
+        got_txt = "" if isinstance(got, dict) else f" (got {got!r})"
+        lines.append(f"  {loc or '<top level>'}: {e['msg']}{got_txt}")
+    return "\n".join(lines)
+
+
+def parse_config(data: object, source: Path | str = "<config>") -> Config:
+    """Validate a mapping (parsed YAML) into a Config; ConfigError names the source and field."""
+    source = Path(source)
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(
+            f"{source}: top level must be a mapping of keys, got {type(data).__name__}"
+        )
+    try:
+        return Config.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_error(source, err)) from None
+
+
+def load_config(path: Path | str) -> Config:
+    """Read and validate a YAML campaign config. Raises ConfigError (file, field, expectation)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read config: {err.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+    return parse_config(data, path)

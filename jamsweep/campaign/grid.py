@@ -1,0 +1,32 @@
+"""Expand a campaign Config into its run specs: the rho x phi (x seed) grid."""
+
+from __future__ import annotations
+
+from jamsweep.campaign.config import Config
+from jamsweep.sim.spec import RunSpec
+
+
+def expand_grid(config: Config) -> list[RunSpec]:
+    """All (rho, phi, seed) runs of a campaign, ordered rho, then seed, then phi."""
+    common = dict(
+        n_particles=config.system.n_particles,
+        k_n=config.contact.k_n,
+        eta_n=config.contact.eta_n,
+        growth_rate=config.growth.rate,
+        initial_fraction=config.growth.initial_fraction,
+        init=config.growth.init,
+        integration=config.integration,
+        relax=config.relax,
+        series_interval=config.record.series_interval,
+        snapshot_interval=config.record.snapshot_interval,
+        observables=config.observables,
+    )
+    phis = config.grid.phi_values()
+    if config.protocol == "shared-growth":
+        common["shared_phi_end"] = max(phis)
+    return [
+        RunSpec(rho=rho, phi=phi, seed=seed, **common)
+        for rho in config.grid.rho_values()
+        for seed in config.grid.seed_values()
+        for phi in phis
+    ]

@@ -1,0 +1,317 @@
+"""Campaign execution: which runs are pending, and running one of them into the store.
+
+Status is read from the run files only (never a database): a run is complete iff
+DIR/runs/<run_id>.h5 exists and says so. A per-run lock (flock on DIR/locks/<run_id>.lock, released
+by the kernel when its process dies) keeps two invocations or shards from running the same run.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from jamsweep.campaign.store import StoreError, read_info, run_path, write_run
+from jamsweep.files import remove_stale_temporaries
+from jamsweep.sim.spec import RunSpec
+
+CAMPAIGN_FILE = "campaign.yaml"
+LOCKS = "locks"
+
+
+@dataclass
+class Plan:
+    """What a `run` invocation will do with each spec of the campaign."""
+
+    todo: list[RunSpec] = field(default_factory=list)
+    complete: list[RunSpec] = field(default_factory=list)
+    failed: list[RunSpec] = field(default_factory=list)  # failed before, not redone
+    unreadable: list[tuple[RunSpec, str]] = field(default_factory=list)  # redone
+
+
+def plan_runs(
+    specs: list[RunSpec], directory: Path, force: bool = False, rerun_failed: bool = False
+) -> Plan:
+    """Sort specs into to-do and done, from the files in DIR/runs."""
+    p = Plan()
+    for spec in specs:
+        path = run_path(directory, spec.run_id)
+        if force or not path.exists():
+            p.todo.append(spec)
+            continue
+        try:
+            info = read_info(path)
+        except StoreError as err:
+            p.unreadable.append((spec, str(err)))
+            p.todo.append(spec)
+            continue
+        if info.run_id != spec.run_id:
+            raise StoreError(f"{path}: holds run {info.run_id}, not {spec.run_id} (renamed file?)")
+        if info.identity is not None and info.identity != spec.identity():
+            raise StoreError(
+                f"{path}: run id {spec.run_id} collides: the file's parameters "
+                "differ from this campaign's; move the file away to redo the run"
+            )
+        if info.status == "complete":
+            p.complete.append(spec)
+        elif rerun_failed:
+            p.todo.append(spec)
+        else:
+            p.failed.append(spec)
+    return p
+
+
+@contextmanager
+def run_lock(directory: Path, run_id: str) -> Iterator[bool]:
+    """Yields True if this process holds the run's lock, False if another process does.
+
+    flock: released by the kernel when the holder dies. On file systems without it (some
+    Lustre/NFS mounts) it warns and proceeds: two processes may then compute the same run, which
+    costs time but, with deterministic runs and atomic renames, never a wrong file."""
+    lock = Path(directory) / LOCKS / f"{run_id}.lock"
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(lock, os.O_CREAT | os.O_RDWR, 0o666)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            yield False
+            return
+        except OSError as err:
+            print(
+                f"jamsweep: no file locking on {lock.parent} ({err}); proceeding", file=sys.stderr
+            )
+            yield True
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
+
+
+def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
+    f = res.final if res is not None else {}
+    return dict(
+        run_id=spec.run_id,
+        rho=spec.rho,
+        phi=spec.phi,
+        seed=spec.seed,
+        status=status,
+        stop_reason=reason,
+        message=res.message if res is not None else "",
+        steps=res.steps_growth + res.steps_relax + res.steps_fire if res is not None else 0,
+        steps_growth=res.steps_growth if res is not None else 0,
+        wall_seconds=round(res.wall_seconds, 3) if res is not None else 0.0,
+        pressure=f.get("pressure"),
+        z_all=2 * f["contacts"] / spec.n_particles if "contacts" in f else None,
+        resumed_at=None,
+    )
+
+
+def tasks(specs: list[RunSpec]) -> list[list[RunSpec]]:
+    """The units of work: one run each, except that shared-growth runs of one path (sample and
+    numerics) form one task, in rising phi, so that they share one growth (execute_task)."""
+    groups: dict[str, list[RunSpec]] = {}
+    for s in specs:
+        key = s.run_id if s.shared_phi_end is None else "path:" + s.path_spec().run_id
+        groups.setdefault(key, []).append(s)
+    return [sorted(g, key=lambda s: s.phi) for g in groups.values()]
+
+
+def task_cost(task: list[RunSpec]) -> int:
+    """Estimated particle-steps of a task: a shared path's growth counted once."""
+    if task[0].shared_phi_end is None:
+        return sum(s.estimated_particle_steps() for s in task)
+    path = task[0].path_spec()
+    return path.n_particles * path.n_growth_steps + sum(
+        s.estimated_particle_steps(growth=False) for s in task
+    )
+
+
+def campaign_cost(specs: list[RunSpec]) -> int:
+    return sum(task_cost(t) for t in tasks(specs))
+
+
+def execute_task(
+    task: list[RunSpec],
+    directory: Path,
+    config_yaml: str | dict[str, str] = "",
+    checkpoint_every: float = 600.0,
+    deadline: float | None = None,
+    force: bool = False,
+    echo: bool = False,
+) -> list[dict]:
+    """execute() each run of a task (runner.tasks) in order; shared-growth runs share one path,
+    grown only as far as the first run that needs it (a run resumed from its checkpoint, or
+    already complete, needs none). `config_yaml` may map run ids to texts. `echo`: a line on
+    stderr as each run ends."""
+    from jamsweep.sim.shared import lazy_start
+
+    paths: dict = {}  # this task's growth path, built on first use
+    rows = []
+    for k, spec in enumerate(task, 1):
+        text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
+        start = None if spec.shared_phi_end is None else lazy_start(spec, paths)
+        rows.append(execute(spec, directory, text, checkpoint_every, deadline, force, start))
+        if echo:
+            print(
+                f"[{k}/{len(task)} of its path] {run_line(rows[-1])}", file=sys.stderr, flush=True
+            )
+    return rows
+
+
+def run_line(row: dict) -> str:
+    """One log line for an executed run (execute's row)."""
+    resumed = "" if row["resumed_at"] is None else f", resumed at step {row['resumed_at']}"
+    return (
+        f"{row['run_id']} rho={row['rho']} phi={row['phi']} seed={row['seed']}: "
+        f"{row['stop_reason']} ({row['wall_seconds']:.1f} s{resumed})"
+    )
+
+
+def execute(
+    spec: RunSpec,
+    directory: Path,
+    config_yaml: str = "",
+    checkpoint_every: float = 600.0,
+    deadline: float | None = None,
+    force: bool = False,
+    start=None,
+) -> dict:
+    """Run one spec (resuming its checkpoint if there is one) and write its file; a summary row.
+
+    status: 'complete' / 'failed' (the run's own outcome, in its file); 'checkpointed' (stopped
+    by a signal or at the wall-clock `deadline`, a time.time() value, leaving a checkpoint);
+    'not started' (a stop was requested or the deadline had passed); 'locked' (another process
+    holds it); 'write error' (a result could not be written); 'error' (anything else). It never
+    raises, so one bad run never stops the others. `start`: protocol.Scene's (shared growth)."""
+    try:
+        return _execute(
+            spec, Path(directory), config_yaml, checkpoint_every, deadline, force, start
+        )
+    except Exception as err:
+        return _row(spec, "error", f"{type(err).__name__}: {err}")
+
+
+def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force, start) -> dict:
+    from jamsweep.sim.checkpoint import Checkpointer, checkpoint_path, stop_requested
+    from jamsweep.sim.errors import Interrupted
+    from jamsweep.sim.scene import Scene
+
+    if stop_requested() or (deadline is not None and time.time() >= deadline):
+        return _row(spec, "not started", "stop requested or wall-time budget used up")
+    with run_lock(directory, spec.run_id) as mine:
+        if not mine:
+            return _row(spec, "locked", "running elsewhere")
+        path = run_path(directory, spec.run_id)
+        if not force and path.exists():  # finished by another invocation since we planned
+            try:
+                if read_info(path).status == "complete":
+                    return _row(spec, "complete", "done by another process")
+            except StoreError:
+                pass
+        cp_path = checkpoint_path(directory, spec.run_id)
+        remove_stale_temporaries(path.parent, path.name)  # left by a killed writer
+        remove_stale_temporaries(cp_path.parent, cp_path.name)
+        cp = Checkpointer(cp_path, checkpoint_every, deadline)
+        if force:
+            cp.remove()
+        old_handlers = cp.install_signal_handlers()
+        try:
+            scene = Scene(spec, start=start)
+            scene.checkpointer = cp
+            try:
+                res = scene.run()
+            except Interrupted as why:
+                row = _row(spec, "checkpointed", "checkpointed")
+                row["message"] = str(why)
+                return row
+            measured, note = None, ""
+            if res.status == "complete":
+                try:
+                    measured = measure(res)
+                except Exception as err:  # keep the run; its observables can be recomputed
+                    note = f"observables failed: {type(err).__name__}: {err}"
+            try:
+                write_run(directory, res, config_yaml, measured)
+            except Exception as err:  # e.g. a full disk: nothing half-written, checkpoint kept
+                row = _row(spec, "write error", "result not written", res)
+                row["message"] = f"{path}: {type(err).__name__}: {err}"
+                return row
+            cp.remove()
+        finally:
+            cp.restore_signal_handlers(old_handlers)
+    row = _row(spec, res.status, res.stop_reason, res)
+    row["resumed_at"] = scene.resumed_at
+    if note:
+        row["message"] = (row["message"] + "\n" + note).strip()
+    return row
+
+
+def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
+    """Shard `index` of `count` of a campaign: deterministic, covering every run exactly once,
+    keeping each task (runner.tasks: a shared growth path) whole.
+
+    Tasks are ordered by estimated cost (then first run id) and dealt round-robin, so shards get
+    similar work whatever the grid order. Pending runs are filtered afterwards, per task."""
+    if not 0 <= index < count:
+        raise ValueError(f"shard {index}/{count}: need 0 <= I < N")
+    ordered = sorted(tasks(specs), key=lambda t: (-task_cost(t), t[0].run_id))
+    return [s for t in ordered[index::count] for s in t]
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """'I/N' -> (I, N)."""
+    try:
+        i, n = (int(v) for v in text.split("/"))
+    except ValueError:
+        raise ValueError(f"--shard takes I/N, e.g. 0/4, got {text!r}") from None
+    if not 0 <= i < n:
+        raise ValueError(f"--shard {text}: need 0 <= I < N")
+    return i, n
+
+
+def slurm_shard() -> tuple[int, int]:
+    """(SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) of this array task."""
+    try:
+        return int(os.environ["SLURM_ARRAY_TASK_ID"]), int(os.environ["SLURM_ARRAY_TASK_COUNT"])
+    except (KeyError, ValueError):
+        raise ValueError(
+            "--slurm-array outside a SLURM job array (no SLURM_ARRAY_TASK_ID / "
+            "SLURM_ARRAY_TASK_COUNT)"
+        ) from None
+
+
+def measure(res) -> tuple[dict, dict] | None:
+    """The observables a complete run's config asks for (observables.compute)."""
+    o = res.spec.observables
+    if not o.enabled:
+        return None
+    from jamsweep.sim import observables
+
+    return observables.compute(
+        res.final_positions,
+        res.diameters,
+        res.box_length,
+        res.spec.k_n,
+        observables.GxiBinning.from_config(o),
+    )
+
+
+def parse_duration(text: str) -> float:
+    """'90s', '45m', '3h', '1d' or plain seconds -> seconds."""
+    units = {"s": 1, "m": 60, "h": 3600, "d": 86400}
+    t = text.strip().lower()
+    try:
+        if t and t[-1] in units:
+            return float(t[:-1]) * units[t[-1]]
+        return float(t)
+    except ValueError:
+        raise ValueError(f"not a duration: {text!r} (use e.g. 90s, 45m, 3h)") from None

@@ -1,0 +1,288 @@
+"""The run store: one self-describing HDF5 file per run, `DIR/runs/<run_id>.h5`.
+
+The only module that imports h5py. Files are written under a temporary name in the same directory
+and renamed when complete (files.atomic_path), so a file with the final name is always whole.
+The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when a field
+changes meaning or disappears (adding fields keeps it).
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import socket
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import h5py
+import numba
+import numpy as np
+
+from jamsweep._version import __version__
+from jamsweep.files import atomic_path
+from jamsweep.sim.spec import RunSpec
+
+SCHEMA_VERSION = 1
+RUNS = "runs"
+
+
+class StoreError(RuntimeError):
+    """A run file that cannot be read or trusted; the message names the file."""
+
+
+def run_path(directory: Path, run_id: str) -> Path:
+    return Path(directory) / RUNS / f"{run_id}.h5"
+
+
+def _dataset(group: h5py.Group, name: str, data, units: str, meaning: str) -> None:
+    ds = group.create_dataset(name, data=np.asarray(data))
+    ds.attrs["units"] = units
+    ds.attrs["meaning"] = meaning
+
+
+def write_run(
+    directory: Path, result, config_yaml: str = "", observables: tuple[dict, dict] | None = None
+) -> Path:
+    """Write a SceneResult (and its observables: scalars, arrays) atomically to
+    DIR/runs/<run_id>.h5 and return the path."""
+    spec: RunSpec = result.spec
+    final = run_path(directory, spec.run_id)
+    with atomic_path(final) as tmp, h5py.File(tmp, "w") as f:
+        _write_contents(f, result, config_yaml)
+        if observables is not None:
+            _write_observables(f["observables"], *observables)
+    return final
+
+
+def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
+    spec: RunSpec = result.spec
+    a = f.attrs
+    a["schema_version"] = SCHEMA_VERSION
+    a["jamsweep_version"] = __version__
+    a["run_id"] = spec.run_id
+    a["seed"] = spec.seed
+    a["rho"] = spec.rho
+    a["phi"] = spec.phi
+    a["n_particles"] = spec.n_particles
+    a["k_n"] = spec.k_n
+    a["eta_n"] = spec.eta_n
+    a["growth_rate"] = spec.growth_rate
+    a["initial_fraction"] = spec.initial_fraction
+    a["init"] = spec.init
+    a["relax_method"] = spec.relax.method
+    a["protocol"] = spec.protocol
+    if spec.shared_phi_end is not None:  # the phi its growth path ran to (shared growth)
+        a["shared_phi_end"] = spec.shared_phi_end
+    a["dt"] = result.h
+    a["t_c"] = result.contact_times["ss"]
+    for pair in ("ss", "ls", "ll"):
+        a[f"restitution_{pair}"] = result.restitutions[pair]
+        a[f"t_c_{pair}"] = result.contact_times[pair]
+    a["box_length"] = result.box_length
+    a["status"] = result.status
+    a["stop_reason"] = result.stop_reason
+    a["message"] = result.message
+    a["wall_seconds"] = result.wall_seconds
+    a["steps"] = result.steps_growth + result.steps_relax + result.steps_fire
+    a["steps_growth"] = result.steps_growth
+    a["steps_relax"] = result.steps_relax
+    a["steps_fire"] = result.steps_fire
+    a["relax_time"] = result.relax_time
+    a["rebuilds"] = result.rebuilds
+    a["config_yaml"] = config_yaml
+    a["spec_json"] = json.dumps(spec.model_dump(mode="json"), sort_keys=True)
+    a["identity_json"] = json.dumps(spec.identity(), sort_keys=True)  # what run_id hashes
+    a["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
+    a["host"] = socket.gethostname()
+    a["python_version"] = platform.python_version()
+    a["numpy_version"] = np.__version__
+    a["numba_version"] = numba.__version__
+    a["h5py_version"] = h5py.__version__
+
+    g = f.create_group("initial")
+    _dataset(g, "positions", result.initial_positions, "l_u", "positions at t = 0, id order")
+    _dataset(g, "diameters", result.diameters * spec.initial_fraction, "l_u", "sigma_i(0)")
+    g = f.create_group("final")
+    _dataset(g, "positions", result.final_positions, "l_u", "static state, wrapped into [0, L)")
+    _dataset(g, "velocities", result.final_velocities, "l_u/t_u", "velocities of the final state")
+    _dataset(g, "diameters", result.diameters, "l_u", "sigma_i(t_0): 1 (large) or 1/rho (small)")
+    for key, val in result.final.items():
+        g.attrs[key] = val
+    g = f.create_group("series")
+    units = {
+        "time": "t_u",
+        "kinetic_energy": "m_u l_u^2/t_u^2 per particle",
+        "elastic_energy": "m_u l_u^2/t_u^2 per particle",
+        "phi": "1",
+        "pressure": "m_u/t_u^2 (2D)",
+        "contacts": "pairs",
+    }
+    for key, val in result.series.items():
+        _dataset(g, key, val, units[key], f"{key} sampled every {spec.series_interval} t_u")
+    g = f.create_group("snapshots/growth_end")
+    g.attrs["time"] = result.steps_growth * result.h
+    _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
+    _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
+    for k, (t, pos, vel) in enumerate(result.snapshots):
+        g = f.create_group(f"snapshots/{k}")
+        g.attrs["time"] = t
+        _dataset(g, "positions", pos, "l_u", f"snapshot {k}, wrapped into [0, L)")
+        _dataset(g, "velocities", vel, "l_u/t_u", f"snapshot {k}")
+    f.create_group("observables")  # filled by the analysis step
+
+
+def _write_observables(g: h5py.Group, scalars: dict, arrays: dict) -> None:
+    from jamsweep.sim.observables import SCALARS
+
+    for key, val in scalars.items():
+        g.attrs[key] = val
+        if key in SCALARS:
+            g.attrs[f"{key}.units"] = SCALARS[key][0]
+    meaning = {
+        "forces": ("m_u l_u/t_u^2", "contact forces k_n delta of the non-rattler network"),
+        "gxi/edges": ("1", "bin edges in xi = |x_ij| / (r_i + r_j)"),
+        "gxi/values": ("1", "g(xi), per-pair-type ideal-gas normalised"),
+    }
+    for key, val in arrays.items():
+        _dataset(g, key, val, *meaning[key])
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """The attributes of a run file that status and resume need (no datasets are read)."""
+
+    path: Path
+    run_id: str
+    status: str
+    stop_reason: str
+    rho: float
+    phi: float
+    seed: int
+    message: str
+    identity: dict | None  # the spec's identity (grid.RunSpec.identity); None in early files
+
+
+def _check_schema(attrs, path: Path) -> None:
+    version = attrs.get("schema_version")
+    if version is None:
+        raise StoreError(f"{path}: not a jamsweep run file (no schema_version)")
+    if int(version) > SCHEMA_VERSION:
+        raise StoreError(
+            f"{path}: schema {version} is newer than this jamsweep ({SCHEMA_VERSION}); "
+            "upgrade jamsweep"
+        )
+
+
+def read_info(path: Path) -> RunInfo:
+    """Root attributes of a run file; StoreError (naming the file) if it is not a valid one."""
+    try:
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            _check_schema(a, path)
+            return RunInfo(
+                path=Path(path),
+                run_id=str(a["run_id"]),
+                status=str(a["status"]),
+                stop_reason=str(a["stop_reason"]),
+                rho=float(a["rho"]),
+                phi=float(a["phi"]),
+                seed=int(a["seed"]),
+                message=str(a.get("message", "")),
+                identity=json.loads(str(a["identity_json"])) if "identity_json" in a else None,
+            )
+    except (OSError, KeyError, ValueError) as err:
+        raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
+
+
+TABLE_ATTRS = (
+    "run_id",
+    "rho",
+    "phi",
+    "seed",
+    "n_particles",
+    "k_n",
+    "eta_n",
+    "growth_rate",
+    "initial_fraction",
+    "init",
+    "relax_method",
+    "protocol",
+    "shared_phi_end",
+    "dt",
+    "box_length",
+    "status",
+    "stop_reason",
+    "wall_seconds",
+    "steps",
+    "steps_growth",
+    "relax_time",
+)
+
+
+def read_row(path: Path) -> dict:
+    """One row of the tidy run table: root parameters, /final measures (prefixed final_) and
+    /observables scalars. Reads attributes only."""
+    try:
+        with h5py.File(path, "r") as f:  # one open per file: reduce reads thousands
+            _check_schema(f.attrs, path)
+            row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
+            row.setdefault("protocol", "independent")  # files from before shared growth
+            row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
+            obs = f["observables"].attrs
+            row |= {k: _plain(v) for k, v in obs.items() if not k.endswith(".units")}
+    except (OSError, KeyError, ValueError) as err:
+        raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
+    return row
+
+
+def read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """The datasets under /observables (`forces`, `gxi/edges`, `gxi/values`; those stored)."""
+    out: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        g = f.get("observables")
+        if g is not None:
+            g.visititems(
+                lambda name, obj: (
+                    out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None
+                )
+            )
+    return out
+
+
+def read_final(path: Path) -> dict:
+    """What the observables are computed from: /final positions and diameters, box_length and
+    k_n."""
+    with h5py.File(path, "r") as f:
+        return dict(
+            positions=f["final/positions"][()],
+            diameters=f["final/diameters"][()],
+            box_length=float(f.attrs["box_length"]),
+            k_n=float(f.attrs["k_n"]),
+        )
+
+
+def read_run(path: Path | str) -> dict:
+    """Everything in a run file as plain Python/numpy objects (for tests and analysis)."""
+    path = Path(path)
+    read_info(path)
+    out: dict = {}
+    with h5py.File(path, "r") as f:
+        out["attrs"] = {k: _plain(v) for k, v in f.attrs.items()}
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                out[name] = obj[()]
+            elif obj.attrs:
+                out[f"{name}@attrs"] = {k: _plain(v) for k, v in obj.attrs.items()}
+
+        f.visititems(visit)
+    return out
+
+
+def _plain(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, bytes):
+        return v.decode()
+    return v

@@ -1,0 +1,87 @@
+"""`jamsweep bisect`: phi_c of every sample by bisection on its shared growth path."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from jamsweep.campaign.grid import expand_grid
+from jamsweep.cli.common import ConfigArg, load_or_exit
+from jamsweep.cli.execute import warm_numba_cache
+from jamsweep.files import write_text_atomic
+
+
+def bisect(
+    config: ConfigArg,
+    resolution: Annotated[float, typer.Option(help="stop when the bracket is this narrow")] = 1e-4,
+    lo: Annotated[
+        float | None, typer.Option(help="unjammed end (default: lowest grid phi)")
+    ] = None,
+    hi: Annotated[float | None, typer.Option(help="jammed end (default: highest grid phi)")] = None,
+    phi_end: Annotated[
+        float | None, typer.Option(help="where the shared growth path ends (default: hi)")
+    ] = None,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", help="worker processes (0 = all)")] = 0,
+) -> None:
+    """Find the jamming point phi_c of every sample by bisection on its growth path.
+
+    Each sample (rho, seed) grows once; runs branch off its growth at trial phi and relax with
+    the config's settings until the jammed/unjammed bracket is narrower than --resolution.
+    Writes OUTPUT/bisect.csv and OUTPUT/bisect-evaluations.csv."""
+    import numpy as np
+    import pandas as pd
+    from joblib import Parallel, delayed
+
+    from jamsweep.sim import shared
+
+    cfg = load_or_exit(config)
+    phis = cfg.grid.phi_values()
+    lo = min(phis) if lo is None else lo
+    hi = max(phis) if hi is None else hi
+    if not (0 < lo < hi < 1) or resolution <= 0 or (phi_end is not None and not hi <= phi_end < 1):
+        typer.echo("error: need 0 < lo < hi <= phi_end < 1 and resolution > 0", err=True)
+        raise typer.Exit(2)
+    samples = {(s.rho, s.seed): s for s in expand_grid(cfg)}
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    warm_numba_cache()
+    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(samples))
+    typer.echo(f"{cfg.name}: bisecting {len(samples)} samples in [{lo}, {hi}] to {resolution:g}")
+    found = Parallel(n_jobs=n_jobs)(
+        delayed(shared.bisect)(s, lo, hi, resolution, phi_end) for s in samples.values()
+    )
+    rows = [
+        dict(
+            rho=b.rho,
+            seed=b.seed,
+            n_particles=b.n_particles,
+            phi_c=b.phi_c,
+            phi_lo=b.phi_lo,
+            phi_hi=b.phi_hi,
+            stderr=b.stderr,
+            evaluations=len(b.evaluations),
+            wall_seconds=b.wall_seconds,
+            note=b.note,
+        )
+        for b in found
+    ]
+    table = pd.DataFrame(rows).sort_values(["rho", "seed"])
+    evals = pd.DataFrame([dict(rho=b.rho, seed=b.seed, **e) for b in found for e in b.evaluations])
+    out = Path(cfg.output)
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "bisect.csv", table.to_csv(index=False))
+    write_text_atomic(out / "bisect-evaluations.csv", evals.to_csv(index=False))
+    typer.echo(f"{'rho':>5} {'seed':>5} {'phi_c':>10} {'+-':>8} {'evals':>5} {'wall s':>7}  note")
+    for r in table.itertuples():
+        typer.echo(
+            f"{r.rho:5.3g} {r.seed:5d} {r.phi_c:10.6f} {r.stderr:8.1e} {r.evaluations:5d} "
+            f"{r.wall_seconds:7.1f}  {r.note}"
+        )
+    for rho, g in table.dropna(subset=["phi_c"]).groupby("rho"):
+        sem = g["phi_c"].std(ddof=1) / np.sqrt(len(g)) if len(g) > 1 else float("nan")
+        typer.echo(
+            f"rho = {rho:g}: phi_c = {g['phi_c'].mean():.5f} +- {sem:.5f} ({len(g)} samples)"
+        )
+    typer.echo(f"-> {out / 'bisect.csv'}")

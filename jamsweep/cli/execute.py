@@ -1,0 +1,184 @@
+"""Executing runs in parallel: joblib workers (loky, or dask on an existing cluster), the numba
+cache warmed before they start, stop signals passed on to them, and a progress bar."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from pathlib import Path
+
+import typer
+
+from jamsweep.campaign.config import parse_config
+from jamsweep.campaign.grid import expand_grid
+
+
+def warm_numba_cache() -> None:
+    """Compile (or load) the kernels once before workers start, so they never compile at once."""
+    from jamsweep.sim.run import run_scene
+
+    tiny = parse_config(
+        {
+            "system": {"n_particles": 8},
+            "grid": {"phi": [0.5]},
+            "relax": {"method": "hybrid", "max_time": 0.2, "damped_time": 0.1},
+        }
+    )
+    run_scene(expand_grid(tiny)[0])
+
+
+def loky_workers() -> list[int]:
+    """Pids of this process's loky worker processes (its children running loky's popen), from
+    /proc; empty where there is none (not Linux, or no workers)."""
+    me, pids = os.getpid(), []
+    for d in Path("/proc").glob("[0-9]*"):
+        try:
+            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            if ppid == me and b"popen_loky_posix" in (d / "cmdline").read_bytes():
+                pids.append(int(d.name))
+        except (OSError, ValueError, IndexError):  # gone meanwhile, or not ours to read
+            continue
+    return pids
+
+
+@contextlib.contextmanager
+def stop_on_signals():
+    """SIGTERM / SIGINT / SIGUSR1 to this process: let the runs checkpoint at their next chunk
+    end, start no new ones, and print the summary. A second SIGINT aborts at once. The signal
+    is passed on to the loky workers: SLURM and Ctrl-C signal the whole process group, but
+    `kill PID` and `timeout` signal only this process."""
+    import signal
+
+    from jamsweep.sim.checkpoint import STOP, STOP_SIGNALS
+
+    def handler(signum, frame):
+        if STOP["requested"] and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        if not STOP["requested"]:
+            for pid in loky_workers():  # a second copy is harmless (restore_signal_handlers)
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signum)
+        STOP["requested"] = True
+        typer.echo(
+            f"\n{signal.Signals(signum).name}: checkpointing the running runs, "
+            "starting no new ones (Ctrl-C again to abort)",
+            err=True,
+        )
+
+    old = {sig: signal.signal(sig, handler) for sig in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+@contextlib.contextmanager
+def parallel_backend(name: str, scheduler: str | None):
+    """joblib's own process pool, or its dask backend on an existing dask.distributed cluster
+    (pip install 'jamsweep[dask]'). Yields the n_jobs to use with dask (None for loky)."""
+    if name == "loky":
+        yield None
+        return
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        typer.echo(
+            "error: --backend dask needs dask.distributed: pip install 'jamsweep[dask]'", err=True
+        )
+        raise typer.Exit(2) from None
+    from joblib import parallel_config
+
+    try:
+        client = Client(scheduler, timeout=30)
+    except (OSError, TimeoutError) as err:
+        typer.echo(f"error: cannot reach dask scheduler {scheduler}: {err}", err=True)
+        raise typer.Exit(2) from None
+    with client, parallel_config(backend="dask"):
+        yield -1
+
+
+def echo_runs(rows: list[dict]) -> None:
+    typer.echo(
+        f"{'rho':>5} {'phi':>7} {'seed':>4}  {'stop':<15} {'p':>10} {'z(all)':>7} "
+        f"{'steps':>9} {'wall s':>7}"
+    )
+    for r in rows:
+        p = "-" if r["pressure"] is None else f"{r['pressure']:.4g}"
+        z = "-" if r["z_all"] is None else f"{r['z_all']:.3f}"
+        typer.echo(
+            f"{r['rho']:5.3g} {r['phi']:7.5g} {r['seed']:4d}  {r['stop_reason']:<15} "
+            f"{p:>10} {z:>7} {r['steps']:9d} {r['wall_seconds']:7.1f}"
+        )
+
+
+def execute_all(
+    todo: list[tuple],
+    out: Path,
+    label: str,
+    jobs: int,
+    every: float = 600.0,
+    deadline: float | None = None,
+    force: bool = False,
+    backend: str = "loky",
+    scheduler: str | None = None,
+) -> list[dict]:
+    """Run (spec, config_yaml) pairs into out/runs in parallel, task by task (runner.tasks: a
+    shared growth path is one task), with a progress bar (or one line per run when stderr is
+    not a terminal); returns runner.execute's rows."""
+    from joblib import Parallel, delayed
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
+    from jamsweep.campaign.runner import execute_task, run_line, task_cost, tasks
+
+    texts = {spec.run_id: text for spec, text in todo}
+    work = sorted(tasks([spec for spec, _ in todo]), key=lambda t: -task_cost(t))  # long first
+    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work))
+    os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
+    warm_numba_cache()
+    rows: list[dict] = []
+    columns = (
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
+        TimeRemainingColumn(),
+    )
+    with (
+        stop_on_signals(),
+        parallel_backend(backend, scheduler) as dask_jobs,
+        Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
+    ):
+        task = bar.add_task(label, total=len(todo), failed=0)
+        lines = not sys.stderr.isatty()
+        # a shared path's task can take hours: its worker logs each run as it ends (loky workers
+        # share our stderr; dask workers log elsewhere, so then we log them after the task)
+        in_worker = lines and backend == "loky"
+        results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
+            delayed(execute_task)(
+                t,
+                out,
+                {s.run_id: texts[s.run_id] for s in t},
+                every,
+                deadline,
+                force,
+                echo=in_worker and len(t) > 1,
+            )
+            for t in work
+        )
+        for task_rows in results:
+            logged = in_worker and len(task_rows) > 1
+            for row in task_rows:
+                rows.append(row)
+                n_failed = sum(r["status"] == "failed" for r in rows)
+                bar.update(task, advance=1, failed=n_failed)
+                if lines and not logged:
+                    typer.echo(f"[{len(rows)}/{len(todo)}] {run_line(row)}", err=True)
+    return rows

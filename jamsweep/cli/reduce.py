@@ -1,0 +1,91 @@
+"""`jamsweep reduce`: a campaign directory's runs collapsed into tables, fits and figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def reduce(
+    directory: Annotated[Path, typer.Argument(help="campaign output directory")],
+    recompute: Annotated[
+        bool,
+        typer.Option(help="recompute every observable from /final instead of reading /observables"),
+    ] = False,
+    gxi_fine_width: Annotated[
+        float | None,
+        typer.Option(help="with --recompute: fine g(xi) bin width below xi = 1 (default 2e-4)"),
+    ] = None,
+    gxi_fine_range: Annotated[
+        float | None, typer.Option(help="with --recompute: range of the fine bins below 1")
+    ] = None,
+    figures: Annotated[
+        bool, typer.Option(help="also draw DIR/figures/*.png from the tables (extra 'plot')")
+    ] = False,
+) -> None:
+    """Collapse a campaign's runs into tables and fits, printed beside the report's values.
+
+    The fits are phi_c per sample and per rho, the weighted-sum model (Eq. 8), the critical
+    exponents shared by all rho with per-rho amplitudes, <delta>_G, the P(f*) fit (Eq. 15) and
+    the Eq. 16-21 coefficient scalings. Tables go to DIR/tables, figures to DIR/figures."""
+    from rich.progress import track
+
+    from jamsweep.analysis import reduce as red_mod
+    from jamsweep.analysis.summary import summary
+    from jamsweep.campaign.config import Observables
+    from jamsweep.campaign.store import StoreError
+    from jamsweep.sim.observables import GxiBinning
+
+    binning = None
+    if recompute:
+        overrides = {
+            k: v
+            for k, v in (("gxi_fine_width", gxi_fine_width), ("gxi_fine_range", gxi_fine_range))
+            if v is not None
+        }
+        try:
+            binning = GxiBinning.from_config(Observables(**overrides))
+        except ValueError as err:
+            typer.echo(f"error: {err}", err=True)
+            raise typer.Exit(2) from None
+    elif gxi_fine_width is not None or gxi_fine_range is not None:
+        typer.echo("error: --gxi-fine-width/--gxi-fine-range need --recompute", err=True)
+        raise typer.Exit(2)
+    if figures:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            typer.echo("error: --figures needs matplotlib: pip install 'jamsweep[plot]'", err=True)
+            raise typer.Exit(2) from None
+
+    def progress(items, total, what):
+        return track(items, total=total, description=what, transient=True) if total > 50 else items
+
+    try:
+        red = red_mod.reduce(directory, binning, track=progress)
+    except StoreError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    out = red_mod.write_tables(directory, red)
+    for r in red.failed:
+        typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
+    for why in red.unreadable:
+        typer.echo(f"  unreadable: {why}")
+    warnings = red.fits["warnings"]
+    for w in warnings[:10]:
+        typer.echo(f"warning: {w}", err=True)
+    if len(warnings) > 10:
+        typer.echo(f"warning: ... and {len(warnings) - 10} more samples like these", err=True)
+    if warnings:
+        typer.echo(
+            "warning: runs of different protocols share samples; reduce them apart", err=True
+        )
+    typer.echo(summary(red.fits))
+    typer.echo(f"tables: {out}")
+    if figures:
+        from jamsweep.analysis import plots
+
+        written = plots.draw_all(out, Path(directory) / "figures")
+        typer.echo(f"figures: {len(written)} in {Path(directory) / 'figures'}")

@@ -1,0 +1,186 @@
+"""Restart points of a running scene: DIR/checkpoints/<run_id>.npz.
+
+A checkpoint is written between chunks (protocol.Scene._report), at a wall-time interval and when a
+signal (SIGTERM, SIGINT, SIGUSR1: what SLURM sends before a wall-time kill) or the invocation's
+wall-time budget asks the run to stop. It holds every array and counter the trajectory depends
+on; the Verlet list is rebuilt from the stored build positions (neighbors.build_list gives the
+same list bit for bit), so a resumed run ends in exactly the state of an uninterrupted one
+(tests/test_checkpoint.py kills a real `jamsweep run` with SIGKILL to check it).
+
+Written to a temporary name and renamed, so a checkpoint on disk is always whole; removed when the
+run's result file is written.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from jamsweep._version import __version__
+from jamsweep.files import atomic_path
+from jamsweep.sim.errors import Interrupted
+from jamsweep.sim.scene import Scene
+from jamsweep.sim.state import State
+
+CHECKPOINTS = "checkpoints"
+FORMAT = 2  # 2: steps_growth (shared-growth branches)
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
+
+_STATE_ARRAYS = ("x", "y", "R", "P", "ids", "xb", "yb", "s_build", "rebuilds")
+
+# Set by a stop signal for the whole process: the running scene checkpoints at its next chunk
+# end, and runs that have not started yet do not start (runner.execute).
+STOP = {"requested": False}
+
+
+def stop_requested() -> bool:
+    return STOP["requested"]
+
+
+def checkpoint_path(directory: Path, run_id: str) -> Path:
+    return Path(directory) / CHECKPOINTS / f"{run_id}.npz"
+
+
+class Checkpointer:
+    """Decides when a scene writes its restart point, writes it, and resumes from it."""
+
+    def __init__(self, path: Path, every: float = 600.0, deadline: float | None = None):
+        self.path = Path(path)
+        self.every = every
+        self.deadline = deadline  # time.monotonic() value at which to checkpoint and stop
+        self.last = time.monotonic()
+        self.stop_requested = False
+        self.written = 0
+
+    # -- signals ----------------------------------------------------------------------------
+    def install_signal_handlers(self) -> dict:
+        """Ask for a checkpoint-and-stop at the next chunk end on SIGTERM/SIGINT/SIGUSR1."""
+
+        def handler(signum, frame):
+            self.stop_requested = True
+            STOP["requested"] = True
+
+        try:
+            return {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+        except ValueError:  # not the main thread (e.g. a threading back-end): no handlers
+            return {}
+
+    @staticmethod
+    def restore_signal_handlers(old: dict) -> None:
+        """Put back the handlers install_signal_handlers replaced, except the default one once a
+        stop was requested: a worker told to stop may get the signal twice (from the process
+        group and passed on by the parent), and the second must not kill it between runs.
+        loky stops its workers with SIGKILL, so keeping our handler never keeps one alive."""
+        for sig, handler in old.items():
+            if not (STOP["requested"] and handler == signal.SIG_DFL):
+                signal.signal(sig, handler)
+
+    # -- writing ----------------------------------------------------------------------------
+    def at_chunk_end(self, scene: Scene, st: State) -> None:
+        now = time.monotonic()
+        stop = self.stop_requested or (self.deadline is not None and time.time() >= self.deadline)
+        saved = False
+        if stop or now - self.last >= self.every:
+            try:
+                self.save(scene, st)
+                saved = True
+            except OSError as err:  # a full disk must not fail the run: keep going, say so
+                print(f"jamsweep: could not write checkpoint {self.path}: {err}", file=sys.stderr)
+            self.last = now
+        if stop:
+            where = f"checkpointed at step {scene.step}" if saved else "stopped, checkpoint failed"
+            raise Interrupted(f"{where} ({self.path})")
+
+    def save(self, scene: Scene, st: State) -> None:
+        meta = dict(
+            format=FORMAT,
+            jamsweep_version=__version__,
+            spec_json=scene.spec.model_dump_json(),
+            run_id=scene.spec.run_id,
+            phase=scene.phase,
+            step=scene.step,
+            checks=scene.checks,
+            steps_fire=scene.steps_fire,
+            relax_start=scene.relax_start,
+            steps_growth=scene.steps_growth,
+            watch_since=scene.watch.since,
+            L=st.L,
+            wall_before=scene.wall_before + (time.perf_counter() - scene.t_start),
+        )
+        arrays = {f"state_{k}": getattr(st, k) for k in _STATE_ARRAYS}
+        arrays |= {f"series_{k}": np.asarray(v) for k, v in scene.series.items()}
+        arrays["initial_positions"] = scene.initial_positions
+        arrays["diameters"] = scene.diameters
+        if scene.snapshots:
+            t, pos, vel = zip(*scene.snapshots, strict=True)
+            arrays |= dict(snap_time=np.array(t), snap_pos=np.array(pos), snap_vel=np.array(vel))
+        for key in ("growth_positions", "growth_velocities", "fire_state"):
+            value = getattr(scene, key)
+            if value is not None:
+                arrays[key] = value
+        with atomic_path(self.path) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
+        self.written += 1
+
+    # -- resuming ---------------------------------------------------------------------------
+    def resume(self, scene: Scene) -> State | None:
+        """Load the checkpoint into scene and return its State, or None when there is none.
+
+        A checkpoint of another spec (including recording options), format or jamsweep version,
+        or an unreadable one, is ignored and the run starts from scratch: it can only cost time,
+        never a wrong result."""
+        if not self.path.exists():
+            return None
+        try:
+            with np.load(self.path) as z:
+                meta = json.loads(str(z["meta"]))
+                data = {k: z[k] for k in z.files if k != "meta"}
+        except Exception:  # truncated (BadZipFile), corrupt, unreadable: start afresh
+            return None
+        same = (
+            meta.get("format") == FORMAT
+            and meta.get("jamsweep_version") == __version__
+            and meta.get("spec_json") == scene.spec.model_dump_json()
+            and data.get("state_x", np.empty(0)).shape == (scene.spec.n_particles,)
+        )
+        if not same:
+            return None
+        st = State(
+            x=data["state_x"],
+            y=data["state_y"],
+            R=data["state_R"],
+            P=data["state_P"],
+            ids=data["state_ids"],
+            L=float(meta["L"]),
+        )
+        for k in ("xb", "yb", "s_build", "rebuilds"):
+            getattr(st, k)[:] = data[f"state_{k}"]
+        st.restore_list(scene.spec.integration.skin)
+        scene.phase = meta["phase"]
+        scene.step = meta["step"]
+        scene.checks = meta["checks"]
+        scene.steps_fire = meta["steps_fire"]
+        scene.relax_start = meta["relax_start"]
+        scene.steps_growth = meta["steps_growth"]
+        scene.watch.since = meta["watch_since"]
+        scene.wall_before = meta["wall_before"]
+        scene.series = {k: list(data[f"series_{k}"]) for k in scene.series}
+        scene.initial_positions = data["initial_positions"]
+        scene.diameters = data["diameters"]
+        scene.growth_positions = data.get("growth_positions")
+        scene.growth_velocities = data.get("growth_velocities")
+        scene.fire_state = data.get("fire_state")
+        if "snap_time" in data:
+            scene.snapshots = list(
+                zip(data["snap_time"].tolist(), data["snap_pos"], data["snap_vel"], strict=True)
+            )
+        scene.resumed_at = scene.step
+        return st
+
+    def remove(self) -> None:
+        self.path.unlink(missing_ok=True)

@@ -1,0 +1,77 @@
+"""Numerical settings of one run, shared by the campaign config and the run spec: integration,
+relaxation and the observables computed at the end. Frozen pydantic models; unknown keys are
+errors."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class FrozenModel(BaseModel):
+    """Immutable, no unknown keys, no inf/nan: every settings and config model."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class Integration(FrozenModel):
+    dt_fraction: float = Field(default=0.01, gt=0, le=0.5, description="h / t_c(S-S)")
+    skin: float = Field(default=0.2, gt=0, le=2.0, description="Verlet-list skin, l_u")
+    check_interval: int = Field(
+        default=100, ge=1, le=100_000, description="steps between stop/failure checks"
+    )
+    max_overlap_fraction: float = Field(
+        default=0.5, gt=0, le=2.0, description="fail if max overlap > this * sigma_S(t)"
+    )
+
+
+class Relax(FrozenModel):
+    method: Literal["damped", "fire", "hybrid"] = (
+        "hybrid"  # docs/accuracy.md: 12x cheaper than damped, closer to converged
+    )
+    ke_threshold: float = Field(
+        default=1.0e-10, gt=0, description="stop when K_p below, m_u l_u^2/t_u^2"
+    )
+    ke_measure: Literal["all", "network"] = Field(
+        default="network",
+        description="K_p over all particles (report) or those in contact (free rattlers ignored)",
+    )
+    ke_relative: float = Field(
+        default=0.0,
+        ge=0,
+        description="damped: also stop when K_p < this * U_p (elastic energy per particle); 0: off",
+    )
+    max_time: float = Field(default=500.0, gt=0, description="relaxation cap, t_u")
+    damped_time: float = Field(default=16.0, ge=0, description="hybrid: damped phase, t_u")
+    force_tolerance: float = Field(
+        default=1.0e-10, gt=0, description="FIRE: max|F_i| / mean contact force"
+    )
+    fire_dt_max: float = Field(
+        default=2.0, gt=0, le=4.0, description="FIRE max step, in units of h (5 h was unstable)"
+    )
+    fire_max_steps: int = Field(default=2_000_000, ge=1)
+    early_stop_unjammed: bool = True
+    unjammed_min_time: float = Field(
+        default=16.0, ge=0, description="damped: earliest energy-ratio verdict, t_u after growth"
+    )
+    unjammed_ratio: float = Field(
+        default=1.0, gt=0, description="damped: unjammed if U_p <= ratio * K_p ..."
+    )
+    unjammed_ke: float = Field(
+        default=1.0e-7, gt=0, description="... while K_p <= this (far below any jammed U_p) ..."
+    )
+    unjammed_window: float = Field(default=5.0, gt=0, description="... throughout this long, t_u")
+    unjammed_energy: float = Field(
+        default=1.0e-16, gt=0, description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)"
+    )
+
+
+class Observables(FrozenModel):
+    """What each complete run computes into /observables (docs/hdf5.md); not part of the run id."""
+
+    enabled: bool = True
+    gxi_xi_max: float = Field(default=2.5, gt=1.0, le=5.0, description="g(xi) range")
+    gxi_fine_range: float = Field(default=0.05, gt=0, lt=0.5, description="fine bins below 1")
+    gxi_fine_width: float = Field(default=2.0e-4, gt=0, description="fine bin width")
+    gxi_coarse_width: float = Field(default=0.01, gt=0, description="other bins' width")
