@@ -6,23 +6,22 @@ import pytest
 
 from jamsweep.sim import units
 
-# docs/physics.md section 4: rho, t_c(S-S), h, growth steps, e(S-S), e(L-S), e(L-L)
+# docs/physics.md section 2: rho, t_c(S-S), h, growth steps (ceil(t_0 / h): the last step is cut
+# to land on s = 1), e(S-S), e(L-S), e(L-L)
 TABLE = [
-    (1.2, 0.01851, 1.851e-4, 57_875, 0.974, 0.976, 0.978),
-    (1.4, 0.01587, 1.587e-4, 67_520, 0.969, 0.973, 0.978),
-    (1.8, 0.01234, 1.234e-4, 86_809, 0.961, 0.968, 0.978),
-    (2.4, 0.00926, 9.257e-5, 115_738, 0.948, 0.960, 0.978),
+    (1.2, 0.018513, 1.8513e-4, 57_876, 0.974, 0.976, 0.978),
+    (1.4, 0.015868, 1.5868e-4, 67_521, 0.969, 0.973, 0.978),
+    (1.8, 0.012342, 1.2342e-4, 86_810, 0.961, 0.968, 0.978),
+    (2.4, 0.009257, 9.257e-5, 115_739, 0.948, 0.960, 0.978),
 ]
 
 
 @pytest.mark.parametrize("rho,tc,h,steps,e_ss,e_ls,e_ll", TABLE)
 def test_time_step_and_restitution_table(rho, tc, h, steps, e_ss, e_ls, e_ll):
     t = units.contact_time(1e4, 1.0, units.pair_mass(rho, "ss"))
-    assert t == pytest.approx(tc, rel=5e-4)
-    assert units.time_step(1e4, 1.0, rho, 0.01) == pytest.approx(h, rel=5e-4)
-    # growth steps: t_0 / h, the table truncates (the run takes one more, cut to land on s = 1)
-    n = units.growth_steps(0.04, 0.7, units.time_step(1e4, 1.0, rho, 0.01))
-    assert n in (steps, steps + 1)
+    assert t == pytest.approx(tc, rel=5e-5)
+    assert units.time_step(1e4, 1.0, rho, 0.01) == pytest.approx(h, rel=5e-5)
+    assert units.growth_steps(0.04, 0.7, units.time_step(1e4, 1.0, rho, 0.01)) == steps
     for pair, e in (("ss", e_ss), ("ls", e_ls), ("ll", e_ll)):
         assert units.restitution(1e4, 1.0, units.pair_mass(rho, pair)) == pytest.approx(e, abs=6e-4)
 

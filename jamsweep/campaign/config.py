@@ -23,7 +23,7 @@ class ConfigError(ValueError):
 
 # Largest damping ratio zeta = eta_0 / sqrt(k_n / m_ij) accepted (for the S-S pair, the most
 # damped): beyond it the dashpot, not the spring, limits the explicit time step, and
-# h = dt_fraction * t_c (Eq. 5) grows without bound as zeta -> 1. The report's zeta is 0.005-0.02.
+# h = dt_fraction * t_c (Eq. 5) grows without bound as zeta -> 1. The report's zeta is 0.007-0.017.
 MAX_DAMPING_RATIO = 0.5
 
 
