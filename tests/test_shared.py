@@ -265,3 +265,12 @@ def test_protocols_benchmark_compares_campaigns(tmp_path):
     growth = sg.groupby("seed")["steps_growth"].max().sum() * 64  # one path per seed
     assert protocols.particle_steps(sg) == relax + growth
     assert protocols.particle_steps(ind) == (ind["steps"] * 64).sum()
+
+
+def test_a_shared_growth_scene_needs_its_start():
+    """A branch relaxes from its path's state; without one the scene refuses (run_scene and the
+    runner give it), rather than silently growing the report's protocol instead."""
+    spec = sample().model_copy(update={"phi": 0.82, "shared_phi_end": 0.86})
+    with pytest.raises(ValueError, match="shared growth path"):
+        Scene(spec)
+    assert Scene(spec, start=shared.lazy_start(spec, {})).spec is spec

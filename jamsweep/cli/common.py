@@ -23,9 +23,3 @@ def load_or_exit(path: Path) -> Config:
     except ConfigError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
-
-
-def fail(message: str, code: int = 2) -> typer.Exit:
-    """Print `error: message` on stderr; the exit to raise (2: bad input, 1: the work failed)."""
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(code)
