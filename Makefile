@@ -29,7 +29,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not stress"
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -m slow  # hybrid vs long damped runs near phi_c, ~2 min
+	$(BIN)/python -m pytest -m slow  # hybrid vs long damped runs near phi_c, the whole demo: ~4 min
 
 stress: $(STAMP)
 	$(BIN)/python -m pytest -m stress tests/stress  # wide fuzzing, dt sweep, long undamped runs, N = 131072
