@@ -4,12 +4,14 @@ name: campaign                  # label used in logs and file names
 output: results/campaign        # run directory
 protocol: independent           # independent (each phi grows from its own phi(0), the report's)
                                 # | shared-growth (one growth per sample, each phi branches off)
+                                # | quasistatic (each sample's own phi_J, states at phi_J + delta_phi)
 system:
   n_particles: 1024             # N, even: a 50:50 mixture of large (sigma = 1) and small (1/rho)
-grid:                           # each axis: a list, or {start, stop, num} / {start, stop, step}
+grid:                           # each axis: a list, or {start, stop, num [, log: true]} / {start, stop, step}
   rho: [1.4]                    # size ratio sigma_L / sigma_S, >= 1
   phi: [0.86]                   # target area fraction, 0 < phi < 1
   seeds: [1]                    # replicas; a sample is (rho, seed, N, init)
+  delta_phi: null               # quasistatic only, instead of phi: e.g. {start: 1.0e-6, stop: 0.1, num: 16, log: true}
 contact:
   k_n: 1.0e4                    # spring constant (Eq. 1), m_u / t_u^2
   eta_n: 1.0                    # dashpot coefficient (Eq. 1), m_u / t_u; 0 = elastic
@@ -47,3 +49,15 @@ observables:                    # computed into /observables of every complete r
   gxi_fine_range: 0.05          # fine bins in [1 - this, 1] to resolve the peak just below contact
   gxi_fine_width: 2.0e-4        # their width (recorded with the result: /observables/gxi/edges)
   gxi_coarse_width: 0.01        # the other bins' width
+quasistatic:                    # protocol: quasistatic (docs/protocol.md)
+  start_lo: 0.80                # start packing: shared-path bisection between this (unjammed) ...
+  start_hi: 0.90                # ... and this (jammed); its jammed end is decompressed
+  start_resolution: 1.0e-3      # ... to this bracket
+  resolution: 1.0e-7            # bracket of phi_J by affine steps + FIRE minimisation
+  first_step: 1.0e-3            # first decompression step (doubles until unjammed)
+  decide_tolerance: 1.0e-3      # a trial is jammed once max|F_i| < this * mean contact force,
+  plateau: 1.0e-4               # ... or its energy changes by < this per 1000 FIRE steps
+  decide_max_steps: 200000      # FIRE steps per trial (then: jammed if the energy is above the floor)
+  marginal: 2.0                 # balanced within this many resolutions of p = 0: not jammed
+  force_tolerance: 1.0e-6       # each state: max|F_i| / mean contact force
+  max_steps: 2000000            # FIRE steps per state

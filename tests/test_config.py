@@ -102,7 +102,7 @@ def _field_paths(model: type[BaseModel], prefix: str = "") -> set[str]:
 def _yaml_paths(data: dict, prefix: str = "") -> set[str]:
     paths = set()
     for k, v in data.items():
-        if isinstance(v, dict) and k not in ("phi", "rho", "seeds"):
+        if isinstance(v, dict) and k not in ("phi", "rho", "seeds", "delta_phi"):
             paths |= _yaml_paths(v, f"{prefix}{k}.")
         else:
             paths.add(f"{prefix}{k}")

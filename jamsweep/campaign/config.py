@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from jamsweep.sim.settings import FrozenModel, Integration, Observables, Relax
+from jamsweep.sim.settings import FrozenModel, Integration, Observables, QuasiStatic, Relax
 
 
 class ConfigError(ValueError):
@@ -28,12 +28,14 @@ MAX_DAMPING_RATIO = 0.5
 
 
 class Range(FrozenModel):
-    """Inclusive range: `{start, stop, num}` (linspace) or `{start, stop, step}`."""
+    """Inclusive range: `{start, stop, num}` (linspace; `log: true` for geomspace) or
+    `{start, stop, step}`."""
 
     start: float
     stop: float
     num: int | None = Field(default=None, ge=1)
     step: float | None = Field(default=None, gt=0)
+    log: bool = False
 
     @model_validator(mode="after")
     def _one_of_num_step(self) -> Range:
@@ -43,11 +45,14 @@ class Range(FrozenModel):
             raise ValueError(f"stop ({self.stop}) must be >= start ({self.start})")
         if self.num == 1 and self.stop != self.start:
             raise ValueError("num = 1 gives only 'start': use num >= 2 or a list")
+        if self.log and (self.num is None or self.start <= 0):
+            raise ValueError("log: true needs 'num' and start > 0")
         return self
 
     def values(self) -> list[float]:
         if self.num is not None:
-            return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
+            space = np.geomspace if self.log else np.linspace
+            return [float(v) for v in space(self.start, self.stop, self.num)]
         n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
         return [self.start + k * self.step for k in range(n)]
 
@@ -78,12 +83,18 @@ class Grid(FrozenModel):
     rho: FloatAxis = Field(default_factory=lambda: [1.4], description="size ratio sigma_L/sigma_S")
     phi: FloatAxis = Field(default_factory=lambda: [0.86], description="target area fraction")
     seeds: list[Annotated[int, Field(ge=0)]] | Range = Field(default_factory=lambda: [1])
+    delta_phi: FloatAxis | None = Field(
+        default=None, description="protocol: quasistatic: phi - phi_J of each state"
+    )
 
     def rho_values(self) -> list[float]:
         return _axis_values(self.rho)
 
     def phi_values(self) -> list[float]:
         return _axis_values(self.phi)
+
+    def delta_phi_values(self) -> list[float]:
+        return [] if self.delta_phi is None else _axis_values(self.delta_phi)
 
     def seed_values(self) -> list[int]:
         if isinstance(self.seeds, Range):
@@ -93,8 +104,12 @@ class Grid(FrozenModel):
     @model_validator(mode="after")
     def _ranges(self) -> Grid:
         rhos, phis, seeds = self.rho_values(), self.phi_values(), self.seed_values()
-        for name, vals in (("rho", rhos), ("phi", phis), ("seeds", seeds)):
-            if not vals:
+        dphis = self.delta_phi_values()
+        if self.delta_phi is not None and (bad := [d for d in dphis if not 0.0 < d < 0.5]):
+            raise ValueError(f"grid.delta_phi must be in (0, 0.5), got {bad}")
+        named = (("rho", rhos), ("phi", phis), ("seeds", seeds), ("delta_phi", dphis))
+        for name, vals in named:
+            if not vals and (name != "delta_phi" or self.delta_phi is not None):
                 raise ValueError(f"grid.{name} is empty")
             if len(set(vals)) != len(vals):
                 twice = sorted({v for v in vals if vals.count(v) > 1})
@@ -129,11 +144,12 @@ class Record(FrozenModel):
 class Config(FrozenModel):
     name: str = "campaign"
     output: Path = Path("results/campaign")
-    protocol: Literal["independent", "shared-growth"] = Field(
+    protocol: Literal["independent", "shared-growth", "quasistatic"] = Field(
         default="independent",
         description="independent: each phi grows from its own phi(0), as in the report; "
         "shared-growth: one growth path per sample to the grid's highest phi, each phi "
-        "branching off it (docs/protocol.md)",
+        "branching off it; quasistatic: each sample's own jamming point phi_J and states at "
+        "phi_J + grid.delta_phi (docs/protocol.md)",
     )
     system: System = System()
     grid: Grid = Grid()
@@ -143,6 +159,24 @@ class Config(FrozenModel):
     relax: Relax = Relax()
     record: Record = Record()
     observables: Observables = Observables()
+    quasistatic: QuasiStatic = QuasiStatic()
+
+    @model_validator(mode="after")
+    def _protocol_axes(self) -> Config:
+        quasistatic = self.protocol == "quasistatic"
+        if quasistatic and self.grid.delta_phi is None:
+            raise ValueError(
+                "protocol: quasistatic needs grid.delta_phi (phi - phi_J of each state)"
+            )
+        if not quasistatic and self.grid.delta_phi is not None:
+            raise ValueError(f"grid.delta_phi is for protocol: quasistatic, not {self.protocol}")
+        if quasistatic and "phi" in self.grid.model_fields_set:
+            raise ValueError(
+                "grid.phi is not used by protocol: quasistatic (each state's phi is its sample's "
+                "phi_J + delta_phi; the start packing is bracketed by quasistatic.start_lo and "
+                "start_hi): remove it"
+            )
+        return self
 
     @model_validator(mode="after")
     def _contact_resolved(self) -> Config:

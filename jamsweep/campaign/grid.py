@@ -7,7 +7,8 @@ from jamsweep.sim.spec import RunSpec
 
 
 def expand_grid(config: Config) -> list[RunSpec]:
-    """All (rho, phi, seed) runs of a campaign, ordered rho, then seed, then phi."""
+    """All (rho, phi, seed) runs of a campaign, ordered rho, then seed, then phi (quasistatic:
+    delta_phi instead of phi)."""
     common = dict(
         n_particles=config.system.n_particles,
         k_n=config.contact.k_n,
@@ -24,6 +25,22 @@ def expand_grid(config: Config) -> list[RunSpec]:
     phis = config.grid.phi_values()
     if config.protocol == "shared-growth":
         common["shared_phi_end"] = max(phis)
+    if config.protocol == "quasistatic":
+        q, chain = config.quasistatic, tuple(sorted(config.grid.delta_phi_values()))
+        return [
+            RunSpec(
+                rho=rho,
+                phi=q.start_hi,
+                seed=seed,
+                delta_phi=d,
+                quasistatic=q,
+                chain=chain,
+                **common,
+            )
+            for rho in config.grid.rho_values()
+            for seed in config.grid.seed_values()
+            for d in chain
+        ]
     return [
         RunSpec(rho=rho, phi=phi, seed=seed, **common)
         for rho in config.grid.rho_values()

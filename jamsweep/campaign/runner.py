@@ -8,6 +8,7 @@ by the kernel when its process dies) keeps two invocations or shards from runnin
 from __future__ import annotations
 
 import fcntl
+import math
 import os
 import sys
 import time
@@ -16,7 +17,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from jamsweep.campaign.store import StoreError, read_info, run_path, write_run
+from jamsweep.campaign.store import StoreError, read_info, read_run, run_path, write_run
 from jamsweep.files import remove_stale_temporaries
 from jamsweep.sim.spec import RunSpec
 
@@ -101,7 +102,7 @@ def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
     return dict(
         run_id=spec.run_id,
         rho=spec.rho,
-        phi=spec.phi,
+        phi=res.extra.get("phi", spec.phi) if res is not None else spec.phi,
         seed=spec.seed,
         status=status,
         stop_reason=reason,
@@ -117,21 +118,46 @@ def _row(spec: RunSpec, status: str, reason: str, res=None) -> dict:
 
 def tasks(specs: list[RunSpec]) -> list[list[RunSpec]]:
     """The units of work: one run each, except that shared-growth runs of one path (sample and
-    numerics) form one task, in rising phi, so that they share one growth (execute_task)."""
+    numerics) form one task, in rising phi, so that they share one growth (execute_task), and
+    the states of one quasistatic chain form one task, in rising delta_phi."""
     groups: dict[str, list[RunSpec]] = {}
     for s in specs:
-        key = s.run_id if s.shared_phi_end is None else "path:" + s.path_spec().run_id
+        if s.delta_phi is not None:
+            key = "chain:" + _chain_key(s)
+        elif s.shared_phi_end is not None:
+            key = "path:" + s.path_spec().run_id
+        else:
+            key = s.run_id
         groups.setdefault(key, []).append(s)
-    return [sorted(g, key=lambda s: s.phi) for g in groups.values()]
+    return [sorted(g, key=lambda s: (s.phi, s.delta_phi or 0.0)) for g in groups.values()]
+
+
+def _chain_key(spec: RunSpec) -> str:
+    """The states of one chain share everything but delta_phi."""
+    return spec.model_copy(update={"delta_phi": spec.chain[0]}).run_id
 
 
 def task_cost(task: list[RunSpec]) -> int:
-    """Estimated particle-steps of a task: a shared path's growth counted once."""
+    """Estimated particle-steps of a task: a shared path's growth counted once; a chain's start
+    and jamming point once."""
+    if task[0].delta_phi is not None:
+        return _chain_origin_cost(task[0]) + sum(s.estimated_particle_steps() for s in task)
     if task[0].shared_phi_end is None:
         return sum(s.estimated_particle_steps() for s in task)
     path = task[0].path_spec()
     return path.n_particles * path.n_growth_steps + sum(
         s.estimated_particle_steps(growth=False) for s in task
+    )
+
+
+def _chain_origin_cost(spec: RunSpec) -> int:
+    """The start bisection (a growth, then about log2(bracket / resolution) + 2 branches) and
+    the jamming point (about 10 trials of up to 1e5 FIRE steps)."""
+    q, sample = spec.quasistatic, spec.sample_spec()
+    branches = math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
+    branch = sample.estimated_particle_steps(growth=False)
+    return int(
+        sample.n_particles * sample.n_growth_steps + branches * branch + 1e6 * spec.n_particles
     )
 
 
@@ -154,6 +180,8 @@ def execute_task(
     stderr as each run ends."""
     from jamsweep.sim.shared import lazy_start
 
+    if task[0].delta_phi is not None:
+        return execute_chain(task, directory, config_yaml, deadline, force, echo)
     paths: dict = {}  # this task's growth path, built on first use
     rows = []
     for k, spec in enumerate(task, 1):
@@ -165,6 +193,81 @@ def execute_task(
                 f"[{k}/{len(task)} of its path] {run_line(rows[-1])}", file=sys.stderr, flush=True
             )
     return rows
+
+
+def execute_chain(
+    task: list[RunSpec],
+    directory: Path,
+    config_yaml: str | dict[str, str] = "",
+    deadline: float | None = None,
+    force: bool = False,
+    echo: bool = False,
+) -> list[dict]:
+    """The states of one quasistatic chain (rising delta_phi; sim.chain), each written as it is
+    made. The run files are the chain's checkpoints: a state is compressed from the stored
+    state below it, and the chain's origin (start packing, phi_J) is read from any stored
+    state, so a killed chain resumes with the next state, bitwise; only with no state stored
+    is the origin recomputed. Never raises."""
+    from jamsweep.sim import chain
+    from jamsweep.sim.checkpoint import stop_requested
+    from jamsweep.sim.errors import SimulationFailure
+
+    directory = Path(directory)
+    origin, below_state, rows = None, {}, []  # below_state: delta_phi -> packing made here
+
+    def stored(spec: RunSpec) -> dict | None:
+        path = run_path(directory, spec.run_id)
+        try:
+            if not force and path.exists() and read_info(path).status == "complete":
+                return read_run(path)
+        except StoreError:
+            pass
+        return None
+
+    for k, spec in enumerate(task, 1):
+        text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
+        if stop_requested() or (deadline is not None and time.time() >= deadline):
+            rows.append(_row(spec, "not started", "stop requested or wall-time budget used up"))
+            continue
+        try:
+            with run_lock(directory, spec.run_id) as mine:
+                if not mine:
+                    rows.append(_row(spec, "locked", "running elsewhere"))
+                    continue
+                remove_stale_temporaries(directory / "runs", run_path(directory, spec.run_id).name)
+                below, below_spec = None, spec.below()
+                if below_spec is not None:
+                    below = below_state.get(below_spec.delta_phi)
+                    if below is None:
+                        data = stored(below_spec)
+                        if data is None:
+                            rows.append(_row(spec, "not started", "the state below is missing"))
+                            continue
+                        below = chain.packing_from_file(data)
+                        origin = origin or chain.origin_from_file(data)
+                if origin is None:
+                    found = (stored(s) for s in _chain_specs(spec))
+                    data = next((d for d in found if d is not None), None)
+                    origin = chain.origin_from_file(data) if data else chain.find_origin(spec)
+                res = next(chain.states([spec], origin, below))
+                write_run(directory, res, text, measure(res))
+                below_state[spec.delta_phi] = chain.packing_from_result(res)
+                rows.append(_row(spec, res.status, res.stop_reason, res))
+        except SimulationFailure as err:  # the chain's start or phi_J: every state fails alike
+            res = chain.failed(spec, err)
+            write_run(directory, res, text)
+            rows.append(_row(spec, "failed", res.stop_reason, res))
+        except Exception as err:  # e.g. a full disk: nothing half-written
+            rows.append(_row(spec, "error", f"{type(err).__name__}: {err}"))
+        if echo:
+            print(
+                f"[{k}/{len(task)} of its chain] {run_line(rows[-1])}", file=sys.stderr, flush=True
+            )
+    return rows
+
+
+def _chain_specs(spec: RunSpec) -> list[RunSpec]:
+    return [spec.model_copy(update={"delta_phi": d}) for d in spec.chain]
 
 
 def run_line(row: dict) -> str:

@@ -99,6 +99,8 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     a["numpy_version"] = np.__version__
     a["numba_version"] = numba.__version__
     a["h5py_version"] = h5py.__version__
+    for key, val in result.extra.items():  # quasistatic states: their own phi, phi_J, ...
+        a[key] = val
 
     g = f.create_group("initial")
     _dataset(g, "positions", result.initial_positions, "l_u", "positions at t = 0, id order")
@@ -124,6 +126,10 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     g.attrs["time"] = result.steps_growth * result.h
     _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
     _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
+    for name, (attrs, pos) in result.extra_snapshots.items():
+        g = f.create_group(f"snapshots/{name}")
+        g.attrs.update(attrs)
+        _dataset(g, "positions", pos, "l_u", f"{name} state, wrapped into [0, L)")
     for k, (t, pos, vel) in enumerate(result.snapshots):
         g = f.create_group(f"snapshots/{k}")
         g.attrs["time"] = t

@@ -13,7 +13,7 @@ import math
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -58,6 +58,10 @@ class SceneResult:
     snapshots: list  # (time, positions, velocities) every record.snapshot_interval
     contact_times: dict[str, float]  # t_c per pair type (ss, ls, ll), Eq. 5
     restitutions: dict[str, float]  # e per pair type, Eq. 6
+    # protocol-specific root attributes (quasistatic: phi_J, delta_phi, ...; may set phi) and
+    # named extra snapshots {name: (attributes, positions)}
+    extra: dict = field(default_factory=dict)
+    extra_snapshots: dict = field(default_factory=dict)
 
 
 class Scene:

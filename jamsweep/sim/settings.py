@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class FrozenModel(BaseModel):
@@ -75,3 +75,36 @@ class Observables(FrozenModel):
     gxi_fine_range: float = Field(default=0.05, gt=0, lt=0.5, description="fine bins below 1")
     gxi_fine_width: float = Field(default=2.0e-4, gt=0, description="fine bin width")
     gxi_coarse_width: float = Field(default=0.01, gt=0, description="other bins' width")
+
+
+class QuasiStatic(FrozenModel):
+    """protocol: quasistatic (docs/protocol.md): each sample's jamming point phi_J by affine
+    decompression and FIRE minimisation, then states at phi_J + delta_phi."""
+
+    start_lo: float = Field(default=0.80, gt=0, lt=1, description="start bracket: unjammed phi")
+    start_hi: float = Field(default=0.90, gt=0, lt=1, description="start bracket: jammed phi")
+    start_resolution: float = Field(
+        default=1e-3, gt=0, description="bracket of the start packing (shared-path bisection)"
+    )
+    resolution: float = Field(default=1e-7, gt=0, description="bracket of phi_J")
+    first_step: float = Field(default=1e-3, gt=0, description="first decompression step")
+    decide_tolerance: float = Field(
+        default=1e-3, gt=0, description="a trial is jammed once max|F_i| < this * <f>, ..."
+    )
+    plateau: float = Field(
+        default=1e-4, ge=0, description="... or its energy changes by < this per 1000 steps"
+    )
+    decide_max_steps: int = Field(default=200_000, ge=1, description="FIRE steps per trial")
+    marginal: float = Field(
+        default=2.0, ge=0, description="balanced within this many resolutions of p = 0: marginal"
+    )
+    force_tolerance: float = Field(
+        default=1e-6, gt=0, description="states: max|F_i| / mean contact force"
+    )
+    max_steps: int = Field(default=2_000_000, ge=1, description="FIRE steps per state")
+
+    @model_validator(mode="after")
+    def _bracket(self) -> QuasiStatic:
+        if not self.start_lo < self.start_hi:
+            raise ValueError(f"start_lo ({self.start_lo}) must be < start_hi ({self.start_hi})")
+        return self

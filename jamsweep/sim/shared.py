@@ -133,6 +133,7 @@ class Bisection:
     evaluations: list[dict] = field(default_factory=list)
     wall_seconds: float = 0.0
     note: str = ""
+    hi_result: SceneResult | None = field(default=None, repr=False)  # the branch at phi_hi
 
     @property
     def phi_c(self) -> float:
@@ -166,6 +167,8 @@ def bisect(
         out.evaluations.append(
             dict(phi=phi, jammed=j, stop_reason=res.stop_reason, wall_seconds=res.wall_seconds)
         )
+        if j:
+            out.hi_result = res  # bisection only lowers phi_hi: the last jammed branch is it
         return j
 
     try:

@@ -16,7 +16,7 @@ import json
 from pydantic import BaseModel, ConfigDict, model_validator
 
 from jamsweep.sim import units
-from jamsweep.sim.settings import Integration, Observables, Relax
+from jamsweep.sim.settings import Integration, Observables, QuasiStatic, Relax
 
 _DAMPED_UNJAMMED = {"unjammed_min_time", "unjammed_ratio", "unjammed_ke", "unjammed_window"}
 _FIRE = ("force_tolerance", "fire_dt_max", "fire_max_steps")
@@ -46,9 +46,14 @@ class RunSpec(BaseModel):
     series_interval: float = 0.5
     snapshot_interval: float = 0.0
     observables: Observables = Observables()
-    # shared growth (jamsweep.sim.shared): the run branches off one growth path to this phi, run in
-    # that phi's box; None is the report's protocol (one growth per target phi)
+    # shared growth (jamsweep.sim.shared): the run branches off one growth path to this phi, run
+    # in that phi's box; None is the report's protocol (one growth per target phi)
     shared_phi_end: float | None = None
+    # quasistatic (jamsweep.sim.quasistatic): a state at its sample's phi_J + delta_phi; phi is
+    # then the upper end of the start bracket (the growth path of the start packing)
+    delta_phi: float | None = None
+    quasistatic: QuasiStatic | None = None
+    chain: tuple[float, ...] | None = None  # every delta_phi of its chain: it sets the path
 
     @model_validator(mode="after")
     def _phi_on_path(self) -> RunSpec:
@@ -56,6 +61,15 @@ class RunSpec(BaseModel):
             raise ValueError(
                 f"shared_phi_end = {self.shared_phi_end} must lie in [phi = {self.phi}, 1)"
             )
+        quasistatic = (self.delta_phi, self.quasistatic, self.chain)
+        if any(v is None for v in quasistatic) != all(v is None for v in quasistatic):
+            raise ValueError("a quasistatic state needs delta_phi, quasistatic and chain")
+        if self.chain is not None and (
+            self.delta_phi not in self.chain or list(self.chain) != sorted(set(self.chain))
+        ):
+            raise ValueError(f"chain {self.chain} must rise and hold delta_phi {self.delta_phi}")
+        if self.delta_phi is not None and self.shared_phi_end is not None:
+            raise ValueError("a quasistatic state is not a shared-growth branch")
         return self
 
     def identity(self) -> dict:
@@ -66,6 +80,8 @@ class RunSpec(BaseModel):
         )
         if self.shared_phi_end is None:  # the report's protocol: ids as before the option
             del ident["shared_phi_end"]
+        if self.delta_phi is None:  # likewise for the quasistatic options
+            del ident["delta_phi"], ident["quasistatic"], ident["chain"]
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
         if r.method == "damped" and r.ke_relative > 0:  # off: not in the id (ids unchanged)
@@ -118,7 +134,21 @@ class RunSpec(BaseModel):
 
     @property
     def protocol(self) -> str:
+        if self.delta_phi is not None:
+            return "quasistatic"
         return "independent" if self.shared_phi_end is None else "shared-growth"
+
+    def sample_spec(self) -> RunSpec:
+        """The start of a quasistatic state's chain: its sample at the start bracket's upper
+        end, an independent spec (its growth is the shared path of the start bisection)."""
+        if self.quasistatic is None:
+            raise ValueError(f"run {self.run_id} is not a quasistatic state")
+        return self.model_copy(update={"delta_phi": None, "quasistatic": None, "chain": None})
+
+    def below(self) -> RunSpec | None:
+        """The state of the chain this one is compressed from (None: the jamming point)."""
+        k = self.chain.index(self.delta_phi)
+        return None if k == 0 else self.model_copy(update={"delta_phi": self.chain[k - 1]})
 
     def path_spec(self) -> RunSpec:
         """The spec whose growth a shared-growth run branches off: the same sample at
@@ -135,6 +165,8 @@ class RunSpec(BaseModel):
         damped: 3e5 steps (observables converged, docs/physics.md section 5); hybrid: the damped
         phase + ~2e4 FIRE steps, fire: ~2e4 steps; all capped by relax.max_time.
         """
+        if self.delta_phi is not None:  # a state: one minimisation (its chain's start: task_cost)
+            return self.n_particles * 200_000
         r = self.relax
         damped = {"damped": 300_000, "hybrid": int(r.damped_time / self.h), "fire": 0}[r.method]
         fire = 0 if r.method == "damped" else 20_000

@@ -1,0 +1,235 @@
+"""One sample's quasi-static chain as run results (protocol: quasistatic, docs/protocol.md).
+
+1. Start packing: the sample's shared growth path is bisected (jamsweep.sim.shared) between
+   quasistatic.start_lo and start_hi to start_resolution; the jammed end's relaxed branch is a
+   packing made by the growth protocol just above its phi_c.
+2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point).
+3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below.
+
+Each state becomes a SceneResult, stored as an ordinary run file with its phi_J, delta_phi and
+where it came from, and the jamming point's minimum as /snapshots/jamming_point, so a chain
+resumes from its stored states (`Resume`) and gives bitwise the states of one run.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from jamsweep.sim import quasistatic as qs
+from jamsweep.sim.errors import SimulationFailure
+from jamsweep.sim.scene import SceneResult
+from jamsweep.sim.shared import bisect
+from jamsweep.sim.spec import RunSpec
+from jamsweep.sim.stops import FIRE_MAX_STEPS, FORCE_TOLERANCE, UNJAMMED
+
+STOP_REASONS = {
+    qs.FORCES: FORCE_TOLERANCE,
+    qs.CAP: FIRE_MAX_STEPS,
+    qs.FLOOR: UNJAMMED,
+    qs.PLATEAU: "plateau",
+}
+SERIES = ("time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contacts")
+
+
+def minimisers(spec: RunSpec) -> tuple[qs.Minimiser, qs.Minimiser]:
+    """(the jammed/unjammed decider, the states' minimiser) of a quasistatic spec."""
+    q, dt_max, skin = spec.quasistatic, spec.relax.fire_dt_max * spec.h, spec.integration.skin
+    decide = qs.Minimiser(
+        k_n=spec.k_n,
+        dt_max=dt_max,
+        tolerance=q.decide_tolerance,
+        energy_floor=1e-3 * q.resolution**2,  # U/(N k_n) ~ 0.2 dphi^2 jammed: 1/200 of it
+        max_steps=q.decide_max_steps,
+        plateau=q.plateau,
+        chunk=1000,
+        skin=skin,
+    )
+    state = qs.Minimiser(
+        k_n=spec.k_n,
+        dt_max=dt_max,
+        tolerance=q.force_tolerance,
+        energy_floor=1e-6 * q.resolution**2,
+        max_steps=q.max_steps,
+        skin=skin,
+    )
+    return decide, state
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a chain's states come from: the jamming point and the start packing."""
+
+    phi_j: float
+    phi_lo: float
+    phi_hi: float
+    trials: int
+    jamming_point: qs.Packing  # the minimum at phi_hi
+    start: qs.Packing  # the start packing
+    start_initial: np.ndarray  # its growth path's t = 0 positions, in the start's box
+    start_growth_steps: int
+    seconds: float  # wall time of start and phi_J
+
+    def attrs(self) -> dict:
+        return dict(
+            phi_j=self.phi_j,
+            phi_j_lo=self.phi_lo,
+            phi_j_hi=self.phi_hi,
+            phi_j_trials=self.trials,
+            start_phi=self.start.phi,
+            start_box_length=self.start.L,
+            start_growth_steps=self.start_growth_steps,
+        )
+
+
+def find_origin(spec: RunSpec) -> Origin:
+    """Steps 1 and 2 for the sample of `spec` (any state of the chain)."""
+    t0 = time.perf_counter()
+    q = spec.quasistatic
+    b = bisect(spec.sample_spec(), q.start_lo, q.start_hi, q.start_resolution)
+    if b.hi_result is None or b.note:
+        raise SimulationFailure("start", f"no start packing: {b.note or 'no jammed branch'}")
+    res = b.hi_result
+    start = qs.Packing(res.final_positions, res.diameters, res.box_length)
+    decide, _ = minimisers(spec)
+    jp = qs.find_jamming_point(
+        start, decide, q.resolution, first_step=q.first_step, marginal=q.marginal
+    )
+    return Origin(
+        phi_j=jp.phi_j,
+        phi_lo=jp.phi_lo,
+        phi_hi=jp.phi_hi,
+        trials=len(jp.evaluations),
+        jamming_point=jp.minimum.packing,
+        start=start,
+        start_initial=res.initial_positions,
+        start_growth_steps=res.steps_growth,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def states(
+    specs: list[RunSpec], origin: Origin, below: qs.Packing | None = None
+) -> Iterator[SceneResult]:
+    """The states of `specs` (one sample, rising delta_phi), each compressed from the one before
+    (the first from `below`, by default the jamming point's minimum)."""
+    _, minimise = minimisers(specs[0])
+    below = origin.jamming_point if below is None else below
+    for spec in specs:
+        t0 = time.perf_counter()
+        m = minimise(below.at(origin.phi_j + spec.delta_phi))
+        below = m.packing
+        yield result(spec, origin, m, time.perf_counter() - t0)
+
+
+def result(spec: RunSpec, origin: Origin, m: qs.Minimum, seconds: float) -> SceneResult:
+    """One state as a run result (docs/hdf5.md): final = the state, growth_end = the start
+    packing, initial = its growth path's start, jamming_point = the minimum at phi_hi."""
+    n = spec.n_particles
+    zeros = np.zeros((n, 2))
+    jp = origin.jamming_point
+    return SceneResult(
+        spec=spec,
+        status="complete",
+        stop_reason=STOP_REASONS[m.stop],
+        message="",
+        box_length=m.packing.L,
+        h=spec.h,
+        initial_positions=origin.start_initial,
+        diameters=m.packing.diameters,
+        growth_positions=origin.start.positions,
+        growth_velocities=zeros,
+        final_positions=m.packing.positions,
+        final_velocities=zeros,
+        series={k: np.empty(0) for k in SERIES},
+        steps_growth=origin.start_growth_steps,
+        steps_relax=0,
+        steps_fire=m.steps,
+        relax_time=0.0,
+        rebuilds=0,
+        wall_seconds=seconds,
+        final=dict(
+            contacts=m.contacts,
+            elastic_energy=m.energy,
+            pressure=m.pressure,
+            kinetic_energy=0.0,
+            kinetic_energy_network=0.0,
+            residual_force=m.residual,
+        ),
+        snapshots=[],
+        contact_times=spec.contact_times(),
+        restitutions=spec.restitutions(),
+        extra=origin.attrs() | dict(phi=m.packing.phi, delta_phi=spec.delta_phi),
+        extra_snapshots={"jamming_point": ({"box_length": jp.L, "phi": jp.phi}, jp.positions)},
+    )
+
+
+def origin_from_file(data: dict) -> Origin:
+    """The Origin stored in a state's run file (store.read_run's dict)."""
+    a = data["attrs"]
+    jp = qs.Packing(
+        data["snapshots/jamming_point/positions"],
+        data["final/diameters"],
+        float(data["snapshots/jamming_point@attrs"]["box_length"]),
+    )
+    start_box = float(a["start_box_length"])
+    return Origin(
+        phi_j=float(a["phi_j"]),
+        phi_lo=float(a["phi_j_lo"]),
+        phi_hi=float(a["phi_j_hi"]),
+        trials=int(a["phi_j_trials"]),
+        jamming_point=jp,
+        start=qs.Packing(
+            data["snapshots/growth_end/positions"], data["final/diameters"], start_box
+        ),
+        start_initial=data["initial/positions"],
+        start_growth_steps=int(a["start_growth_steps"]),
+        seconds=0.0,
+    )
+
+
+def packing_from_file(data: dict) -> qs.Packing:
+    """A stored state's final packing."""
+    return qs.Packing(
+        data["final/positions"], data["final/diameters"], float(data["attrs"]["box_length"])
+    )
+
+
+def packing_from_result(res: SceneResult) -> qs.Packing:
+    """A state's final packing, as stored."""
+    return qs.Packing(res.final_positions, res.diameters, res.box_length)
+
+
+def failed(spec: RunSpec, err: SimulationFailure) -> SceneResult:
+    """A state whose chain could not start (no start packing, or no bracket of phi_J)."""
+    n = spec.n_particles
+    nan2, nan1 = np.full((n, 2), np.nan), np.full(n, np.nan)
+    return SceneResult(
+        spec=spec,
+        status="failed",
+        stop_reason=f"failed:{err.reason}",
+        message=str(err),
+        box_length=float("nan"),
+        h=spec.h,
+        initial_positions=nan2,
+        diameters=nan1,
+        growth_positions=nan2,
+        growth_velocities=nan2,
+        final_positions=nan2,
+        final_velocities=nan2,
+        series={k: np.empty(0) for k in SERIES},
+        steps_growth=0,
+        steps_relax=0,
+        steps_fire=0,
+        relax_time=0.0,
+        rebuilds=0,
+        wall_seconds=0.0,
+        final={},
+        snapshots=[],
+        contact_times=spec.contact_times(),
+        restitutions=spec.restitutions(),
+        extra=dict(delta_phi=spec.delta_phi),
+    )
