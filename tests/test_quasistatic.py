@@ -125,3 +125,161 @@ def test_a_resumed_chain_gives_bitwise_the_same_states(jamming_point, states):
     for a, b in zip(again, states[3:], strict=True):
         np.testing.assert_array_equal(a.packing.positions, b.packing.positions)
         assert a.packing.L == b.packing.L
+
+
+# -- as a campaign: config, run files, resume -----------------------------------------------
+
+CAMPAIGN_DPHI = {"start": 1.0e-6, "stop": 0.1, "num": 6, "log": True}
+
+
+def qs_campaign(tmp_path, name="qs", seeds=(1, 2), n=128, **grid):
+    import yaml
+
+    cfg = {
+        "name": name,
+        "output": str(tmp_path / name),
+        "protocol": "quasistatic",
+        "system": {"n_particles": n},
+        "grid": {"rho": [1.4], "seeds": list(seeds), "delta_phi": CAMPAIGN_DPHI, **grid},
+    }
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def run_cli(*args):
+    from typer.testing import CliRunner
+
+    from jamsweep.cli import app
+
+    res = CliRunner().invoke(app, [*map(str, args)])
+    assert res.exit_code == 0, res.output
+    return res.output
+
+
+def finals(directory):
+    import h5py
+
+    out = {}
+    for p in sorted((directory / "runs").glob("*.h5")):
+        with h5py.File(p) as f:
+            out[p.name] = (f["final/positions"][()], float(f.attrs["box_length"]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("qs")
+    cfg = qs_campaign(tmp)
+    run_cli("run", cfg, "-j", "2")
+    return cfg, tmp / "qs"
+
+
+def test_a_quasistatic_campaign_writes_jammed_states_at_their_delta_phi(campaign):
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.store import read_run, run_path
+
+    cfg, out = campaign
+    specs = expand_grid(load_config(cfg))
+    assert len(specs) == 12 and {s.protocol for s in specs} == {"quasistatic"}
+    for spec in specs:
+        data = read_run(run_path(out, spec.run_id))
+        a = data["attrs"]
+        assert a["status"] == "complete" and a["protocol"] == "quasistatic"
+        assert abs(a["phi"] - a["phi_j"] - spec.delta_phi) < 0.1 * spec.delta_phi
+        assert a["phi_j_hi"] - a["phi_j_lo"] <= spec.quasistatic.resolution
+        assert data["observables@attrs"]["jammed"] == 1, spec.delta_phi
+        assert data["final@attrs"]["residual_force"] < 1.01 * spec.quasistatic.force_tolerance
+
+
+def test_a_quasistatic_chain_resumes_from_its_stored_states_bitwise(campaign, monkeypatch):
+    """Remove the upper states of one chain and the last of the other (what a kill leaves: the
+    files written so far); the re-run makes them again from the stored state below, without
+    redoing the chain's start or phi_J, bitwise."""
+    import shutil
+
+    from jamsweep.campaign import runner
+    from jamsweep.sim import chain
+
+    cfg, out = campaign
+    before = finals(out)
+    copy = out.parent / "copy"
+    shutil.copytree(out, copy)
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.store import run_path
+
+    specs = expand_grid(load_config(cfg))
+    lost = [s for s in specs if (s.seed == 1 and s.delta_phi > 1e-4) or s.delta_phi == 0.1]
+    for s in lost:
+        run_path(copy, s.run_id).unlink()
+
+    def no_origin(spec):
+        raise AssertionError("the chain's origin is in its stored states")
+
+    monkeypatch.setattr(chain, "find_origin", no_origin)
+    rows = [row for task in runner.tasks(lost) for row in runner.execute_task(task, copy)]
+    assert all(r["status"] == "complete" for r in rows), rows
+    after = finals(copy)
+    assert after.keys() == before.keys()
+    for name, (pos, box) in before.items():
+        np.testing.assert_array_equal(after[name][0], pos)
+        assert after[name][1] == box
+
+
+def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
+    """A real `jamsweep run` killed (SIGKILL) once its chain has stored two states: the
+    re-run finishes the chain with the same states, bitwise, as one uninterrupted run."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    dphi = {"start": 1.0e-6, "stop": 0.1, "num": 11, "log": True}
+    ref_cfg = qs_campaign(tmp_path, "ref", seeds=(3,), n=256, delta_phi=dphi)
+    run_cli("run", ref_cfg, "-j", "1")
+    cfg = qs_campaign(tmp_path, "killed", seeds=(3,), n=256, delta_phi=dphi)
+    cmd = [sys.executable, "-m", "jamsweep.cli", "run", str(cfg), "-j", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs, t0 = tmp_path / "killed" / "runs", time.monotonic()
+    while len(list(runs.glob("*.h5"))) < 2:
+        assert proc.poll() is None and time.monotonic() - t0 < 120
+        time.sleep(0.005)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    stored = len(list(runs.glob("*.h5")))
+    assert 2 <= stored < 11, "killed too late to test a resume"
+    run_cli("run", cfg, "-j", "1")
+    ref, got = finals(tmp_path / "ref"), finals(tmp_path / "killed")
+    assert got.keys() == ref.keys()
+    for name, (pos, box) in ref.items():
+        np.testing.assert_array_equal(got[name][0], pos)
+        assert got[name][1] == box
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"grid": {"rho": [1.4]}}, "needs grid.delta_phi"),
+        ({"grid": {"delta_phi": [1e-3], "phi": [0.85]}}, "grid.phi is not used"),
+        ({"grid": {"delta_phi": [0.0, 1e-3]}}, "grid.delta_phi must be in (0, 0.5)"),
+        ({"grid": {"delta_phi": {"start": 0.0, "stop": 0.1, "num": 3, "log": True}}}, "start > 0"),
+        ({"quasistatic": {"start_lo": 0.9, "start_hi": 0.8}}, "start_lo"),
+    ],
+)
+def test_bad_quasistatic_configs_are_clear_errors(tmp_path, change, message):
+    from jamsweep.campaign.config import ConfigError, parse_config
+
+    base = {"protocol": "quasistatic", "grid": {"delta_phi": [1e-3]}}
+    data = {**base, **change, "grid": {**change.get("grid", base["grid"])}}
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        parse_config(data)
+
+
+def test_delta_phi_belongs_to_the_quasistatic_protocol():
+    from jamsweep.campaign.config import ConfigError, parse_config
+
+    with pytest.raises(ConfigError, match="grid.delta_phi is for protocol: quasistatic"):
+        parse_config({"grid": {"delta_phi": [1e-3]}})
