@@ -283,3 +283,21 @@ def test_delta_phi_belongs_to_the_quasistatic_protocol():
 
     with pytest.raises(ConfigError, match="grid.delta_phi is for protocol: quasistatic"):
         parse_config({"grid": {"delta_phi": [1e-3]}})
+
+
+def test_docs_schema_names_everything_in_a_quasistatic_file(campaign):
+    import re
+    from pathlib import Path
+
+    import h5py
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "hdf5.md").read_text()
+    names = set()
+    for cell in re.findall(r"^\| ([^|]+) \|", doc, flags=re.M):
+        names |= set(re.findall(r"`([^`]+)`", cell))
+    _, out = campaign
+    with h5py.File(next((out / "runs").glob("*.h5"))) as f:
+        assert set(f.attrs) <= names, set(f.attrs) - names
+        datasets = set()
+        f.visititems(lambda n, obj: datasets.add("/" + n) if isinstance(obj, h5py.Dataset) else 0)
+    assert datasets <= names, datasets - names

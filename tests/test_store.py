@@ -243,9 +243,12 @@ def test_docs_schema_matches_the_files(tmp_path, result):
     import h5py
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "hdf5.md").read_text()
-    names = set()
-    for cell in re.findall(r"^\| ([^|]+) \|", doc, flags=re.M):
-        names |= set(re.findall(r"`([^`]+)`", cell))
+    names, quasistatic_only = set(), set()
+    for cell, rest in re.findall(r"^\| ([^|]+) \|(.*)$", doc, flags=re.M):
+        found = set(re.findall(r"`([^`]+)`", cell))
+        names |= found
+        if "quasistatic only" in rest:
+            quasistatic_only |= found
     from jamsweep.campaign.runner import measure
 
     result = run_scene(
@@ -271,7 +274,9 @@ def test_docs_schema_matches_the_files(tmp_path, result):
         )
     documented = {n.split(" ")[0].replace("<k>", "0") for n in names}
     missing_in_file = {
-        n for n in documented if n.startswith("/") and n not in in_file and n != "/final"
+        n
+        for n in documented - quasistatic_only
+        if n.startswith("/") and n not in in_file and n != "/final"
     }
     assert not missing_in_file, missing_in_file
     assert not {n for n in in_file if not n.startswith("/") and n not in documented}

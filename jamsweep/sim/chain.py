@@ -155,6 +155,7 @@ def result(spec: RunSpec, origin: Origin, m: qs.Minimum, seconds: float) -> Scen
             contacts=m.contacts,
             elastic_energy=m.energy,
             pressure=m.pressure,
+            max_overlap=m.max_overlap,
             kinetic_energy=0.0,
             kinetic_energy_network=0.0,
             residual_force=m.residual,

@@ -68,6 +68,7 @@ class Minimum:
     steps: int
     energy: float  # elastic energy per particle
     pressure: float
+    max_overlap: float
     residual: float  # max |F_i| / mean contact force, in FIRE's coordinates
     contacts: int
 
@@ -139,6 +140,7 @@ class Minimiser:
             steps=done,
             energy=stats["elastic_energy"],
             pressure=stats["pressure"],
+            max_overlap=stats["max_overlap"],
             residual=fmax / mean_f if mean_f > 0 else 0.0,
             contacts=contacts,
         )
