@@ -301,3 +301,33 @@ def test_docs_schema_names_everything_in_a_quasistatic_file(campaign):
         datasets = set()
         f.visititems(lambda n, obj: datasets.add("/" + n) if isinstance(obj, h5py.Dataset) else 0)
     assert datasets <= names, datasets - names
+
+
+def test_reduce_fits_each_state_against_its_own_phi_j(campaign):
+    from jamsweep.analysis.reduce import reduce
+
+    _, out = campaign
+    red = reduce(out)
+    assert set(red.samples["method"]) == {"quasistatic"}
+    merged = red.runs.merge(red.samples[["rho", "seed", "phi_c"]], on=["rho", "seed"])
+    np.testing.assert_array_equal(merged["phi_c"], merged["phi_j"])
+    assert red.fits["phi_c_method"].startswith("quasistatic")
+    assert "1e-06 to 0.1" in red.fits["scaling_window"]
+    exponents = red.fits["exponents"]
+    assert exponents["psi"]["value"] == pytest.approx(1.0, abs=0.05)  # p linear in delta_phi
+    assert exponents["mu"]["value"] == pytest.approx(1.0, abs=0.05)
+
+
+def test_reduce_refuses_to_mix_quasistatic_states_with_other_runs(campaign, tmp_path):
+    import shutil
+
+    from jamsweep.analysis.reduce import reduce
+    from jamsweep.campaign.runner import execute
+    from jamsweep.campaign.store import StoreError
+
+    _, out = campaign
+    mixed = tmp_path / "mixed"
+    shutil.copytree(out, mixed)
+    execute(make_spec(system={"n_particles": 16}, relax={"method": "fire"}), mixed)
+    with pytest.raises(StoreError, match="reduce them apart"):
+        reduce(mixed)

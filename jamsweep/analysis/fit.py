@@ -102,6 +102,25 @@ def phi_c_per_sample(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def phi_j_per_sample(runs: pd.DataFrame) -> pd.DataFrame:
+    """Quasistatic states: one row per sample with its own jamming point phi_J, stored in each
+    of its states (the same in all), and the error of its bracket."""
+    rows = []
+    for key, g in runs.groupby(SAMPLE):
+        first = g.iloc[0]
+        rows.append(
+            dict(zip(SAMPLE, key, strict=True), n_runs=len(g), method="quasistatic")
+            | dict(
+                phi_c=first["phi_j"],
+                phi_lo=first["phi_j_lo"],
+                phi_hi=first["phi_j_hi"],
+                stderr=(first["phi_j_hi"] - first["phi_j_lo"]) / math.sqrt(12),
+                note="" if g["phi_j"].nunique() == 1 else "states disagree on phi_J",
+            )
+        )
+    return pd.DataFrame(rows)
+
+
 def phi_c_per_rho(samples: pd.DataFrame) -> pd.DataFrame:
     """Mean phi_c over samples per rho. Its standard error adds the scatter between samples
     (standard error of the mean) and their bracket errors: sqrt(sem^2 + mean(se_i^2) / n), so a

@@ -137,10 +137,15 @@ def reduce(
     runs, failed, unreadable, arrays = collect(directory, binning, track)
     if runs.empty or "jammed" not in runs:
         raise StoreError(f"{directory}: no complete runs with observables to reduce")
-    samples = fit.phi_c_per_sample(runs)
-    runs = fit.add_delta_phi(runs, samples)
+    quasistatic = _one_kind(directory, runs)
+    if quasistatic:  # each state against its own sample's phi_J, over the whole range
+        samples = fit.phi_j_per_sample(runs)
+        window = fit.scaling_window(runs, max_delta_phi=np.inf, min_pn2=0.0)
+    else:
+        samples = fit.phi_c_per_sample(runs)
+        runs = fit.add_delta_phi(runs, samples)
+        window = fit.scaling_window(runs)
     per_rho = fit.phi_c_per_rho(samples)
-    window = fit.scaling_window(runs)
     resolved = window["g_plus_resolved"] == 1
     matched = window.assign(g_plus=window[f"g_plus_r{GPLUS_RESOLUTIONS[0]:g}"].where(resolved))
     forces = _collapsed_forces(arrays, runs)
@@ -151,16 +156,26 @@ def reduce(
             f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
             for r in per_rho.itertuples()
         },
-        "phi_c_method": "z_jump: midpoint of the bracket between the highest unjammed and the "
-        "lowest jammed phi of each sample; stderr = bracket / sqrt(12)",
+        "phi_c_method": (
+            "quasistatic: each sample's phi_J (p -> 0 of its jammed minima under affine "
+            "decompression); stderr = bracket / sqrt(12)"
+            if quasistatic
+            else "z_jump: midpoint of the bracket between the highest unjammed and the "
+            "lowest jammed phi of each sample; stderr = bracket / sqrt(12)"
+        ),
         "weighted_sum": fit.weighted_sum(per_rho),
         **fit.power_laws(matched),
         "g_plus_convergence": _g_plus_convergence(window),
         "delta_g": fit.delta_g_below(runs),
         "force_fit": force_fits,
         "force_coefficients": _coefficient_scalings(coefficients, force_fits),
-        "scaling_window": "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
-        "log-log least squares, exponent shared by all rho, amplitude per rho; "
+        "scaling_window": (
+            "quasistatic states: every jammed state, "
+            f"delta_phi from {window['delta_phi'].min():.3g} to {window['delta_phi'].max():.3g}; "
+            if quasistatic
+            else "jammed runs with 0 < delta_phi <= 0.1 and p N^2 / k_n > 10; "
+        )
+        + "log-log least squares, exponent shared by all rho, amplitude per rho; "
         "stderr from 200 bootstrap resamplings of samples within each rho; eta_plus from "
         f"g_plus at bin width {GPLUS_RESOLUTIONS[0]:g} <delta>/s, resolved runs only",
         "observables": "recomputed from /final" if binning else "as stored in /observables",
@@ -169,6 +184,21 @@ def reduce(
     }
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
     return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)
+
+
+def _one_kind(directory: Path, runs: pd.DataFrame) -> bool:
+    """True for a directory of quasistatic states. Their delta_phi is against each sample's own
+    phi_J, the other protocols' against a z-jump phi_c: one fit must never mix the two."""
+    kinds = runs["protocol"].fillna("independent")
+    quasistatic = kinds == "quasistatic"
+    if quasistatic.any() and not quasistatic.all():
+        others = ", ".join(sorted(set(kinds[~quasistatic])))
+        raise StoreError(
+            f"{directory}: {int(quasistatic.sum())} quasistatic states and "
+            f"{int((~quasistatic).sum())} runs of protocol {others} in one directory: "
+            "reduce them apart (copy each protocol's runs to its own DIR/runs)"
+        )
+    return bool(quasistatic.all())
 
 
 def _g_plus_convergence(window: pd.DataFrame) -> dict:

@@ -43,10 +43,12 @@ def _report_model(rho: float) -> float:
 
 def main_rows(fits: dict) -> list[list[str]]:
     rows = []
+    quasistatic = fits.get("phi_c_method", "").startswith("quasistatic")
+    name, how = ("φ_J", "quasistatic") if quasistatic else ("φ_c", "z jump")
     for rho, d in fits.get("phi_c", {}).items():
         rows.append(
             [
-                f"φ_c(ρ = {rho}), z jump, {d['n_samples']} samples",
+                f"{name}(ρ = {rho}), {how}, {d['n_samples']} samples",
                 _pm(d["value"], d["stderr"], 4),
                 f"{_report_model(float(rho)):.4f} (Eq. 8)",
             ]
