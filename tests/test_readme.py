@@ -63,3 +63,17 @@ def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
     ours = json.loads((tmp_path / "demo" / "tables" / "fits.json").read_text())
     committed = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
     assert summary(ours) == summary(committed)
+
+
+def test_readme_quasistatic_table_is_the_saved_benchmark_output():
+    """Each row of the README's phi_J table is a row of `python benchmarks/jamming_point.py`
+    as saved in docs/bench/jamming-point.md."""
+    saved = (ROOT / "docs/bench/jamming-point.md").read_text().splitlines()
+    readme = (ROOT / "README.md").read_text()
+    rows = [line.split() for line in saved if line.strip()[:1].isdigit()]
+    assert len(rows) >= 3
+    for seed, start, _, t_jam, trials, _, phi_j, _, _, per_state, jammed in rows:
+        row = f"| {seed} | {start} | {t_jam} | {trials} | {phi_j} | {jammed} | {per_state} |"
+        assert row in readme, row
+    median = next(line for line in saved if line.startswith("median"))
+    assert f"φ_J in {float(median.split('phi_J ')[1].split(' s')[0]):.1f} s" in readme
