@@ -253,6 +253,7 @@ def power_laws(
             "stderr": se,
             "report": report.get(ename),
             "n_points": int(ok.sum()),
+            "delta_phi_window": [float(np.exp(x.min())), float(np.exp(x.max()))],
         }
         for r, v in logA.items():
             a = out["amplitudes"].setdefault(f"{r:g}", {})

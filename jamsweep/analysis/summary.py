@@ -60,6 +60,9 @@ def main_rows(fits: dict) -> list[list[str]]:
     names = {"mu": "μ", "zeta": "ζ", "psi": "ψ", "lambda": "λ", "eta_plus": "η+"}
     for key, e in fits.get("exponents", {}).items():
         label = f"{names.get(key, key)} ({e.get('n_points', '?')} runs)"
+        if quasistatic and "delta_phi_window" in e:  # decades: say which
+            lo, hi = e["delta_phi_window"]
+            label = f"{names.get(key, key)} ({e['n_points']} states, Δφ {lo:.0e} to {hi:.0e})"
         rows.append([label, _pm(e["value"], e["stderr"]), f"{e['report']}"])
     for rho, d in fits.get("delta_g", {}).items():
         rows.append(
