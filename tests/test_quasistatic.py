@@ -331,3 +331,30 @@ def test_reduce_refuses_to_mix_quasistatic_states_with_other_runs(campaign, tmp_
     execute(make_spec(system={"n_particles": 16}, relax={"method": "fire"}), mixed)
     with pytest.raises(StoreError, match="reduce them apart"):
         reduce(mixed)
+
+
+def test_a_chain_that_cannot_start_fails_every_state_once(tmp_path, monkeypatch):
+    """A start bracket that does not hold (jammed at both ends): each state is stored as failed
+    with the reason, and the start is tried once for the whole chain."""
+    from jamsweep.campaign import runner
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.store import read_info, run_path
+    from jamsweep.sim import chain
+
+    cfg = qs_campaign(tmp_path, seeds=(1,), n=64)
+    text = cfg.read_text().replace(
+        "protocol: quasistatic",
+        "protocol: quasistatic\nquasistatic: {start_lo: 0.88, start_hi: 0.9}",
+    )
+    cfg.write_text(text)
+    specs = expand_grid(load_config(cfg))
+    calls = []
+    real = chain.find_origin
+    monkeypatch.setattr(chain, "find_origin", lambda spec: calls.append(spec) or real(spec))
+    rows = runner.execute_task(specs, tmp_path / "qs")
+    assert len(calls) == 1
+    assert {r["status"] for r in rows} == {"failed"}
+    for spec in specs:
+        info = read_info(run_path(tmp_path / "qs", spec.run_id))
+        assert info.status == "failed" and info.stop_reason == "failed:start"

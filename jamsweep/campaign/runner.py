@@ -214,6 +214,7 @@ def execute_chain(
 
     directory = Path(directory)
     origin, below_state, rows = None, {}, []  # below_state: delta_phi -> packing made here
+    no_origin: SimulationFailure | None = None  # the chain cannot start: its states all fail
 
     def stored(spec: RunSpec) -> dict | None:
         path = run_path(directory, spec.run_id)
@@ -235,6 +236,8 @@ def execute_chain(
                     rows.append(_row(spec, "locked", "running elsewhere"))
                     continue
                 remove_stale_temporaries(directory / "runs", run_path(directory, spec.run_id).name)
+                if no_origin is not None:
+                    raise no_origin
                 below, below_spec = None, spec.below()
                 if below_spec is not None:
                     below = below_state.get(below_spec.delta_phi)
@@ -254,6 +257,7 @@ def execute_chain(
                 below_state[spec.delta_phi] = chain.packing_from_result(res)
                 rows.append(_row(spec, res.status, res.stop_reason, res))
         except SimulationFailure as err:  # the chain's start or phi_J: every state fails alike
+            no_origin = no_origin or (err if origin is None else None)
             res = chain.failed(spec, err)
             write_run(directory, res, text)
             rows.append(_row(spec, "failed", res.stop_reason, res))

@@ -71,7 +71,7 @@ class Origin:
     start: qs.Packing  # the start packing
     start_initial: np.ndarray  # its growth path's t = 0 positions, in the start's box
     start_growth_steps: int
-    seconds: float  # wall time of start and phi_J
+    seconds: float  # wall time of the start bisection and the phi_J search
 
     def attrs(self) -> dict:
         return dict(
@@ -82,6 +82,7 @@ class Origin:
             start_phi=self.start.phi,
             start_box_length=self.start.L,
             start_growth_steps=self.start_growth_steps,
+            origin_seconds=self.seconds,
         )
 
 
@@ -188,7 +189,7 @@ def origin_from_file(data: dict) -> Origin:
         ),
         start_initial=data["initial/positions"],
         start_growth_steps=int(a["start_growth_steps"]),
-        seconds=0.0,
+        seconds=float(a.get("origin_seconds", 0.0)),
     )
 
 
