@@ -406,3 +406,28 @@ def force_coefficients(t: Tables, plt):
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+@figure("decades_collapse")
+def collapse(t: Tables, plt):
+    """N dZ against p N^2 / k_n per N (quasistatic states; analysis.collapse)."""
+    table = t["collapse"]
+    if table.empty:
+        return None
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    sizes = sorted(table["n_particles"].unique())
+    cmap = plt.get_cmap("viridis")
+    for k, n in enumerate(sizes):
+        g = table[(table["n_particles"] == n) & (table["n_dz"] > 0)]
+        color = cmap(k / max(1, len(sizes) - 1))
+        ax.loglog(g["pn2"], g["n_dz"], ".", color=color, ms=4, label=f"N = {n}")
+    fit_all = t.fits.get("collapse", {}).get("all", {})
+    if "amplitude" in fit_all:
+        x = np.geomspace(table["pn2"].min(), table["pn2"].max(), 30)
+        ax.loglog(x, fit_all["amplitude"] * x ** fit_all["slope"], "k-", lw=0.8)
+        ax.loglog(x, fit_all["amplitude"] * x**0.5, "k:", lw=0.8, label="slope 1/2")
+    ax.set(xlabel="p N² / k_n", ylabel="N ΔZ,  ΔZ = z − (4 − 4/N_nr)")
+    ax.set_title("finite-size collapse (quasistatic states)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

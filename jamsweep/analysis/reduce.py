@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamsweep.analysis import figtables, fit, forcefit
+from jamsweep.analysis import collapse, figtables, fit, forcefit
 from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 from jamsweep.files import atomic_path, write_text_atomic
 from jamsweep.sim import observables
@@ -183,6 +183,9 @@ def reduce(
         "warnings": fit.mixed_protocols(runs),
     }
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
+    if quasistatic:  # each state against its own phi_J: the finite-size collapse
+        tables["collapse"] = collapse.collapse_table(runs)
+        fits["collapse"] = collapse.crossover(tables["collapse"])
     return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)
 
 

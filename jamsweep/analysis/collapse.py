@@ -1,0 +1,58 @@
+"""Finite-size collapse of quasistatic states [Goodrich 2012].
+
+A jammed packing of N_nr non-rattlers in a periodic box needs N_c = 2 N_nr - 2 contacts
+(2D: d N_nr constraints less the d global translations), so its isostatic contact number is
+z_iso = 4 - 4 / N_nr, not 4. The excess dZ = z - z_iso, scaled by N, collapses onto one curve of
+p N^2 / k_n: N dZ ~ (p N^2 / k_n)^(1/2) far above the crossover at p N^2 / k_n ~ 1, and a
+plateau of a few extra contacts below it (N dZ >= 2 for a jammed packing by our jammed rule,
+C_nr >= 2 N_nr - 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+LARGE_PN2 = 100.0  # "far above the crossover": where the square-root branch is fitted
+SMALL_PN2 = 0.1  # "far below": the plateau
+
+
+def collapse_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per jammed state: p N^2 / k_n and N dZ with dZ = z - (4 - 4 / N_nr)."""
+    jammed = runs[runs["jammed"] == 1]
+    n = jammed["n_particles"].astype(float)
+    n_nr = n - jammed["n_rattlers"].astype(float)
+    table = pd.DataFrame(
+        dict(
+            rho=jammed["rho"],
+            n_particles=jammed["n_particles"],
+            seed=jammed["seed"],
+            delta_phi=jammed["delta_phi"],
+            pn2=jammed["pressure"] / jammed["k_n"] * n**2,
+            n_dz=n * (jammed["z"] - 4.0 + 4.0 / n_nr),
+        )
+    )
+    return table.sort_values(["n_particles", "seed", "delta_phi"]).reset_index(drop=True)
+
+
+def crossover(table: pd.DataFrame) -> dict:
+    """The two branches of the collapse: the slope and amplitude of log N dZ against
+    log p N^2 / k_n above LARGE_PN2 (1/2 in theory), and the median N dZ below SMALL_PN2,
+    per N and over all N."""
+    out: dict = {"large_pn2": LARGE_PN2, "small_pn2": SMALL_PN2, "per_n": {}}
+
+    def branches(g: pd.DataFrame) -> dict:
+        big = g[(g["pn2"] > LARGE_PN2) & (g["n_dz"] > 0)]
+        small = g[g["pn2"] < SMALL_PN2]
+        d: dict = {"n_states": int(len(g))}
+        if len(big) >= 3 and np.ptp(np.log(big["pn2"])) > 0:
+            slope, intercept = np.polyfit(np.log(big["pn2"]), np.log(big["n_dz"]), 1)
+            d |= {"slope": float(slope), "amplitude": float(np.exp(intercept))}
+        if len(small):
+            d["plateau"] = float(small["n_dz"].median())
+        return d
+
+    for n, g in table.groupby("n_particles"):
+        out["per_n"][str(int(n))] = branches(g)
+    out["all"] = branches(table)
+    return out
