@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import make_spec
 
@@ -358,3 +359,10 @@ def test_a_chain_that_cannot_start_fails_every_state_once(tmp_path, monkeypatch)
     for spec in specs:
         info = read_info(run_path(tmp_path / "qs", spec.run_id))
         assert info.status == "failed" and info.stop_reason == "failed:start"
+
+
+def test_reduce_draws_the_collapse_of_quasistatic_states(campaign):
+    _, out = campaign
+    run_cli("reduce", out, "--figures")
+    assert (out / "figures" / "decades_collapse.png").stat().st_size > 10_000
+    assert len(pd.read_csv(out / "tables" / "collapse.csv")) == 12
