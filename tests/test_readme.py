@@ -77,3 +77,11 @@ def test_readme_quasistatic_table_is_the_saved_benchmark_output():
         assert row in readme, row
     median = next(line for line in saved if line.startswith("median"))
     assert f"φ_J in {float(median.split('phi_J ')[1].split(' s')[0]):.1f} s" in readme
+
+
+def test_readme_decades_table_is_what_reduce_prints():
+    fits = json.loads((ROOT / "docs/reproduction/decades-fits.json").read_text())
+    table = _first_table((ROOT / "README.md").read_text(), "### Critical scaling over decades")
+    printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
+    assert len(table) >= 9
+    assert table == printed[: len(table)]
