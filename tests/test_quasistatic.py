@@ -366,3 +366,17 @@ def test_reduce_draws_the_collapse_of_quasistatic_states(campaign):
     run_cli("reduce", out, "--figures")
     assert (out / "figures" / "decades_collapse.png").stat().st_size > 10_000
     assert len(pd.read_csv(out / "tables" / "collapse.csv")) == 12
+
+
+def test_shards_keep_each_chain_whole(tmp_path):
+    from jamsweep.campaign import runner
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+
+    specs = expand_grid(load_config(qs_campaign(tmp_path, seeds=(1, 2, 3, 4, 5))))
+    shards = [runner.shard(specs, k, 3) for k in range(3)]
+    ids = [s.run_id for sh in shards for s in sh]
+    assert sorted(ids) == sorted(s.run_id for s in specs)
+    for sh in shards:
+        seeds = {s.seed for s in sh}
+        assert len(sh) == 6 * len(seeds)  # every state of each chain it holds

@@ -85,3 +85,10 @@ def test_readme_decades_table_is_what_reduce_prints():
     printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table) >= 9
     assert table == printed[: len(table)]
+
+
+def test_readme_collapse_table_is_the_saved_collapse_output():
+    saved = (ROOT / "docs/reproduction/decades/collapse-N.md").read_text()
+    table = _first_table((ROOT / "README.md").read_text(), "#### Finite-size collapse")
+    assert len(table) >= 6
+    assert table == [line for line in saved.splitlines() if line.startswith("|")]
