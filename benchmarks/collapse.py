@@ -63,26 +63,23 @@ def main() -> None:
 
 
 def _figure(table: pd.DataFrame, fit: dict, runs: pd.DataFrame, path: Path) -> None:
+    """The collapse (analysis.plots.collapse_panel) beside the report's unscaled dz."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from jamsweep.analysis.plots import collapse_panel
+
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
+    collapse_panel(ax, table, fit["all"], plt)
     sizes = sorted(table["n_particles"].unique())
     cmap = plt.get_cmap("viridis")
     for k, n in enumerate(sizes):
-        color = cmap(k / max(1, len(sizes) - 1))
-        g = table[(table["n_particles"] == n) & (table["n_dz"] > 0)]
-        ax.loglog(g["pn2"], g["n_dz"], ".", color=color, ms=4, label=f"N = {n}")
         r = runs[(runs["n_particles"] == n) & (runs["jammed"] == 1) & (runs["delta_z"] > 0)]
+        color = cmap(k / max(1, len(sizes) - 1))
         bx.loglog(r["delta_phi"], r["delta_z"], ".", color=color, ms=4, label=f"N = {n}")
-    if "amplitude" in fit["all"]:
-        x = np.geomspace(table["pn2"].min(), table["pn2"].max(), 30)
-        ax.loglog(x, fit["all"]["amplitude"] * x**0.5, "k:", lw=0.8, label="slope 1/2")
-    ax.set(xlabel="p N² / k_n", ylabel="N ΔZ,  ΔZ = z − (4 − 4/N_nr)", title="collapse")
     bx.set(xlabel="Δφ", ylabel="Δz = z − 4 (the report's)", title="unscaled")
-    ax.legend(fontsize=7)
     bx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -415,13 +415,20 @@ def collapse(t: Tables, plt):
     if table.empty:
         return None
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    collapse_panel(ax, table, t.fits.get("collapse", {}).get("all", {}), plt)
+    fig.tight_layout()
+    return fig
+
+
+def collapse_panel(ax, table: pd.DataFrame, fit_all: dict, plt) -> None:
+    """The collapse on `ax`: one colour per N, and the fitted square-root branch (`fit_all`:
+    analysis.collapse.crossover's "all") beside slope 1/2."""
     sizes = sorted(table["n_particles"].unique())
     cmap = plt.get_cmap("viridis")
     for k, n in enumerate(sizes):
         g = table[(table["n_particles"] == n) & (table["n_dz"] > 0)]
         color = cmap(k / max(1, len(sizes) - 1))
         ax.loglog(g["pn2"], g["n_dz"], ".", color=color, ms=4, label=f"N = {n}")
-    fit_all = t.fits.get("collapse", {}).get("all", {})
     if "amplitude" in fit_all:
         x = np.geomspace(table["pn2"].min(), table["pn2"].max(), 30)
         ax.loglog(x, fit_all["amplitude"] * x ** fit_all["slope"], "k-", lw=0.8)
@@ -429,5 +436,3 @@ def collapse(t: Tables, plt):
     ax.set(xlabel="p N² / k_n", ylabel="N ΔZ,  ΔZ = z − (4 − 4/N_nr)")
     ax.set_title("finite-size collapse (quasistatic states)", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig

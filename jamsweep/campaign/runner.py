@@ -252,7 +252,7 @@ def execute_chain(
                     found = (stored(s) for s in _chain_specs(spec))
                     data = next((d for d in found if d is not None), None)
                     origin = chain.origin_from_file(data) if data else chain.find_origin(spec)
-                res = next(chain.states([spec], origin, below))
+                res = chain.state(spec, origin, below)
                 write_run(directory, res, text, measure(res))
                 below_state[spec.delta_phi] = chain.packing_from_result(res)
                 rows.append(_row(spec, res.status, res.stop_reason, res))

@@ -14,7 +14,6 @@ resumes from its stored states (`Resume`) and gives bitwise the states of one ru
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,46 +111,29 @@ def find_origin(spec: RunSpec) -> Origin:
     )
 
 
-def states(
-    specs: list[RunSpec], origin: Origin, below: qs.Packing | None = None
-) -> Iterator[SceneResult]:
-    """The states of `specs` (one sample, rising delta_phi), each compressed from the one before
-    (the first from `below`, by default the jamming point's minimum)."""
-    _, minimise = minimisers(specs[0])
+def state(spec: RunSpec, origin: Origin, below: qs.Packing | None = None) -> SceneResult:
+    """The state of `spec`, compressed from `below` (the state under it in the chain; None: the
+    jamming point's minimum) to phi_J + delta_phi and minimised."""
+    _, minimise = minimisers(spec)
     below = origin.jamming_point if below is None else below
-    for spec in specs:
-        t0 = time.perf_counter()
-        m = minimise(below.at(origin.phi_j + spec.delta_phi))
-        below = m.packing
-        yield result(spec, origin, m, time.perf_counter() - t0)
-
-
-def result(spec: RunSpec, origin: Origin, m: qs.Minimum, seconds: float) -> SceneResult:
-    """One state as a run result (docs/hdf5.md): final = the state, growth_end = the start
-    packing, initial = its growth path's start, jamming_point = the minimum at phi_hi."""
-    n = spec.n_particles
-    zeros = np.zeros((n, 2))
+    t0 = time.perf_counter()
+    m = minimise(below.at(origin.phi_j + spec.delta_phi))
     jp = origin.jamming_point
-    return SceneResult(
-        spec=spec,
+    zeros = np.zeros((spec.n_particles, 2))
+    return _result(
+        spec,
         status="complete",
         stop_reason=STOP_REASONS[m.stop],
-        message="",
         box_length=m.packing.L,
-        h=spec.h,
         initial_positions=origin.start_initial,
         diameters=m.packing.diameters,
         growth_positions=origin.start.positions,
         growth_velocities=zeros,
         final_positions=m.packing.positions,
         final_velocities=zeros,
-        series={k: np.empty(0) for k in SERIES},
         steps_growth=origin.start_growth_steps,
-        steps_relax=0,
         steps_fire=m.steps,
-        relax_time=0.0,
-        rebuilds=0,
-        wall_seconds=seconds,
+        wall_seconds=time.perf_counter() - t0,
         final=dict(
             contacts=m.contacts,
             elastic_energy=m.energy,
@@ -161,12 +143,31 @@ def result(spec: RunSpec, origin: Origin, m: qs.Minimum, seconds: float) -> Scen
             kinetic_energy_network=0.0,
             residual_force=m.residual,
         ),
-        snapshots=[],
-        contact_times=spec.contact_times(),
-        restitutions=spec.restitutions(),
         extra=origin.attrs() | dict(phi=m.packing.phi, delta_phi=spec.delta_phi),
         extra_snapshots={"jamming_point": ({"box_length": jp.L, "phi": jp.phi}, jp.positions)},
     )
+
+
+def _result(spec: RunSpec, **fields) -> SceneResult:
+    """A state's SceneResult (docs/hdf5.md): final = the state, growth_end = the start packing,
+    initial = its growth path's start; no series, snapshots or damped relaxation."""
+    common = dict(
+        spec=spec,
+        message="",
+        h=spec.h,
+        series={k: np.empty(0) for k in SERIES},
+        steps_growth=0,
+        steps_relax=0,
+        steps_fire=0,
+        relax_time=0.0,
+        rebuilds=0,
+        wall_seconds=0.0,
+        final={},
+        snapshots=[],
+        contact_times=spec.contact_times(),
+        restitutions=spec.restitutions(),
+    )
+    return SceneResult(**(common | fields))
 
 
 def origin_from_file(data: dict) -> Origin:
@@ -207,31 +208,18 @@ def packing_from_result(res: SceneResult) -> qs.Packing:
 
 def failed(spec: RunSpec, err: SimulationFailure) -> SceneResult:
     """A state whose chain could not start (no start packing, or no bracket of phi_J)."""
-    n = spec.n_particles
-    nan2, nan1 = np.full((n, 2), np.nan), np.full(n, np.nan)
-    return SceneResult(
-        spec=spec,
+    nan2, nan1 = np.full((spec.n_particles, 2), np.nan), np.full(spec.n_particles, np.nan)
+    return _result(
+        spec,
         status="failed",
         stop_reason=f"failed:{err.reason}",
         message=str(err),
         box_length=float("nan"),
-        h=spec.h,
         initial_positions=nan2,
         diameters=nan1,
         growth_positions=nan2,
         growth_velocities=nan2,
         final_positions=nan2,
         final_velocities=nan2,
-        series={k: np.empty(0) for k in SERIES},
-        steps_growth=0,
-        steps_relax=0,
-        steps_fire=0,
-        relax_time=0.0,
-        rebuilds=0,
-        wall_seconds=0.0,
-        final={},
-        snapshots=[],
-        contact_times=spec.contact_times(),
-        restitutions=spec.restitutions(),
         extra=dict(delta_phi=spec.delta_phi),
     )

@@ -161,10 +161,6 @@ class JammingPoint:
     minimum: Minimum
     evaluations: list[dict] = field(default_factory=list)
 
-    @property
-    def stderr(self) -> float:
-        return (self.phi_hi - self.phi_lo) / math.sqrt(12)
-
 
 def find_jamming_point(
     start: Packing,
