@@ -13,7 +13,8 @@ Per sample, with the `quasistatic` defaults of a campaign (configs/example.yaml)
   (median wall time per state; peak RSS of the process at the end).
 Prints one row per seed and the medians. The target is phi_J <= 6 s per sample to 1e-7 at
 N = 1024; `python benchmarks/bisection.py` measures the growth protocol's shared-path
-bisection beside it (27 s per sample to 1e-4).
+bisection beside it (27 s per sample to 1e-4). With --sweep-dt, only phi_J, once per FIRE max
+step given (e.g. --sweep-dt 0.02 0.035 0.06 0.1, in t_c(S-S): 2, 3.5, 6 and 10 h).
 """
 
 from __future__ import annotations
@@ -31,6 +32,12 @@ def main() -> None:
     ap.add_argument("--rho", type=float, default=1.4)
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     ap.add_argument("--states", type=int, default=16, help="delta_phi values, 1e-6 ... 1e-1")
+    ap.add_argument(
+        "--sweep-dt",
+        type=float,
+        nargs="+",
+        help="instead: only phi_J, once per quasistatic.fire_dt_max (t_c(S-S)) given",
+    )
     args = ap.parse_args()
     os.environ["NUMBA_NUM_THREADS"] = "1"
 
@@ -61,8 +68,8 @@ def main() -> None:
         f"{'FIRE steps':>10} {'phi_J':>12} {'+1e-6':>8} {'-2e-7':>8} {'state s':>8} "
         f"{'jammed':>6}"
     )
-    print(head)
-    rows = []
+    print(head if not args.sweep_dt else "seed  fire_dt_max  phi_J s  trials  FIRE steps  phi_J")
+    rows, sweep = [], []
     for seed in args.seeds:
         cfg = parse_config(
             {
@@ -78,6 +85,9 @@ def main() -> None:
         t_start = time.perf_counter() - t0
         res = b.hi_result
         start = qs.Packing(res.final_positions, res.diameters, res.box_length)
+        if args.sweep_dt:
+            sweep.append(_sweep_dt(spec, start, args.sweep_dt, seed))
+            continue
         decide, tight = chain.minimisers(spec)
         t0 = time.perf_counter()
         jp = qs.find_jamming_point(
@@ -105,12 +115,40 @@ def main() -> None:
             f"{jammed:3d}/{len(states)}",
             flush=True,
         )
+    if args.sweep_dt:
+        for dt, steps in zip(args.sweep_dt, zip(*sweep, strict=True), strict=True):
+            print(f"fire_dt_max {dt:g} t_c: median {statistics.median(steps):.0f} FIRE steps")
+        return
     med = [statistics.median(c) for c in zip(*rows, strict=True)]
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(
         f"median: start {med[0]:.1f} s, phi_J {med[1]:.2f} s (target <= 6 s), "
         f"{med[2]:.2f} s per state; peak RSS {rss:.0f} MB"
     )
+
+
+def _sweep_dt(spec, start, dts: list[float], seed: int) -> list[int]:
+    """phi_J of one start packing with each FIRE max step: one printed row each; the steps."""
+    from jamsweep.sim import chain
+    from jamsweep.sim import quasistatic as qs
+
+    q, out = spec.quasistatic, []
+    for dt in dts:
+        s = spec.model_copy(update={"quasistatic": q.model_copy(update={"fire_dt_max": dt})})
+        decide, _ = chain.minimisers(s)
+        t0 = time.perf_counter()
+        jp = qs.find_jamming_point(
+            start, decide, q.resolution, first_step=q.first_step, marginal=q.marginal
+        )
+        seconds = time.perf_counter() - t0
+        steps = sum(e["steps"] for e in jp.evaluations)
+        out.append(steps)
+        print(
+            f"{seed:4d} {dt:12g} {seconds:8.2f} {len(jp.evaluations):7d} {steps:11d} "
+            f"{jp.phi_j:.8f}",
+            flush=True,
+        )
+    return out
 
 
 if __name__ == "__main__":

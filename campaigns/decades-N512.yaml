@@ -1,6 +1,6 @@
 # Finite-size collapse (docs/protocol.md, "Quasistatic states"): the states of
-# campaigns/decades.yaml at N = 512, rho = 1.4. Reduce every N together for the collapse of
-# N dZ against p N^2: copy results/decades*/runs/*.h5 of rho = 1.4 into one DIR/runs.
+# campaigns/decades.yaml at N = 512, rho = 1.4. After `jamsweep reduce` of each,
+# `python benchmarks/collapse.py results/decades-N* results/decades --rho 1.4` collapses them.
 name: decades-N512
 output: results/decades-N512
 protocol: quasistatic

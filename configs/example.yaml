@@ -58,6 +58,7 @@ quasistatic:                    # protocol: quasistatic (docs/protocol.md)
   decide_tolerance: 1.0e-3      # a trial is jammed once max|F_i| < this * mean contact force,
   plateau: 1.0e-4               # ... or its energy changes by < this per 1000 FIRE steps
   decide_max_steps: 200000      # FIRE steps per trial (then: jammed if the energy is above the floor)
+  fire_dt_max: 0.1              # FIRE's largest step in trials and states, in t_c(S-S) (< 0.26: stable)
   marginal: 2.0                 # balanced within this many resolutions of p = 0: not jammed
   force_tolerance: 1.0e-6       # each state: max|F_i| / mean contact force
   max_steps: 2000000            # FIRE steps per state

@@ -101,9 +101,13 @@ def states(jamming_point):
 
 
 def test_jamming_point_is_bracketed_to_the_resolution(jamming_point):
+    """An unjammed trial within a resolution below phi_J, the stable jammed minimum just above
+    the marginal zone (2 resolutions), and nothing left unjudged between the two."""
     jp = jamming_point
-    assert 0 < jp.phi_hi - jp.phi_lo <= RESOLUTION
-    assert jp.phi_j <= jp.phi_hi
+    assert 0 < jp.phi_j - jp.phi_lo <= RESOLUTION
+    assert 2 * RESOLUTION <= jp.phi_hi - jp.phi_j <= 3 * RESOLUTION
+    verdicts = {e["verdict"] for e in jp.evaluations if jp.phi_lo < e["phi"] < jp.phi_hi}
+    assert verdicts <= {"marginal"}
     below = TIGHT(jp.minimum.packing.at(jp.phi_j - 2 * RESOLUTION))
     assert below.verdict == UNJAMMED
 
@@ -189,7 +193,9 @@ def test_a_quasistatic_campaign_writes_jammed_states_at_their_delta_phi(campaign
         a = data["attrs"]
         assert a["status"] == "complete" and a["protocol"] == "quasistatic"
         assert abs(a["phi"] - a["phi_j"] - spec.delta_phi) < 0.1 * spec.delta_phi
-        assert a["phi_j_hi"] - a["phi_j_lo"] <= spec.quasistatic.resolution
+        q = spec.quasistatic
+        assert 0 < a["phi_j"] - a["phi_j_lo"] <= q.resolution
+        assert 0 < a["phi_j_hi"] - a["phi_j"] <= (q.marginal + 1) * q.resolution
         assert data["observables@attrs"]["jammed"] == 1, spec.delta_phi
         assert data["final@attrs"]["residual_force"] < 1.01 * spec.quasistatic.force_tolerance
 

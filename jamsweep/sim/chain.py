@@ -36,7 +36,8 @@ SERIES = ("time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contac
 
 def minimisers(spec: RunSpec) -> tuple[qs.Minimiser, qs.Minimiser]:
     """(the jammed/unjammed decider, the states' minimiser) of a quasistatic spec."""
-    q, dt_max, skin = spec.quasistatic, spec.relax.fire_dt_max * spec.h, spec.integration.skin
+    q, skin = spec.quasistatic, spec.integration.skin
+    dt_max = q.fire_dt_max * spec.contact_times()["ss"]
     decide = qs.Minimiser(
         k_n=spec.k_n,
         dt_max=dt_max,

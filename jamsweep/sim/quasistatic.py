@@ -75,7 +75,7 @@ class Minimum:
 
 @dataclass(frozen=True)
 class Minimiser:
-    """FIRE from rest at a fixed box. `dt_max` in t_u (the run's h times relax.fire_dt_max).
+    """FIRE from rest at a fixed box. `dt_max` in t_u (quasistatic.fire_dt_max t_c(S-S)).
 
     With `plateau` > 0 it also stops, jammed, once the elastic energy has changed by less than
     that fraction over each of two consecutive chunks: after a small affine step from a
@@ -151,9 +151,10 @@ MARGINAL = "marginal"  # force-balanced, but within a fraction of the resolution
 
 @dataclass
 class JammingPoint:
-    """phi_J of one packing: the bracket [phi_lo, phi_hi] (not jammed, jammed), the minimum at
-    phi_hi from which the states above phi_J are compressed, and phi_J itself, where the
-    pressure of the jammed minima extrapolates to zero."""
+    """phi_J of one packing, where the pressure of its jammed minima extrapolates to zero; the
+    highest unjammed trial phi_lo, within a resolution below it; the lowest stable jammed
+    minimum, at phi_hi, within (marginal + 1) resolutions above it, from which the states
+    above phi_J are compressed."""
 
     phi_lo: float
     phi_hi: float
@@ -170,19 +171,24 @@ def find_jamming_point(
     marginal: float = 2.0,
     max_trials: int = 200,
 ) -> JammingPoint:
-    """Bracket the jamming point of `start` (which must minimise to a jammed state) to
-    `resolution` in phi. Every trial starts from the lowest jammed minimum found so far.
+    """The jamming point of `start` (which must minimise to a jammed state), bracketed by an
+    unjammed trial within `resolution` below it and the lowest stable jammed minimum. Every
+    trial starts from the lowest jammed minimum found so far.
 
-    Decompression in steps that double from `first_step` finds an unjammed phi. The bracket is
-    then shrunk by trials aimed at the p -> 0 extrapolation of the two lowest jammed minima
-    (p is linear in phi - phi_J along one contact network), a quarter of the resolution to the
-    side that would close the bracket; two aimed trials that do not halve it are followed by a
-    plain bisection step, so a rearrangement (a new network) costs only those steps.
-
-    A force-balanced trial whose pressure puts it within `marginal` resolutions of p = 0 counts
-    as not jammed (MARGINAL): so close to phi_J a balanced packing can sit in a valley so flat
-    that a longer minimisation slides it to p ~ 0, and the chain of states must start from a
-    stable one. phi_J is then the p -> 0 extrapolation, below phi_lo by up to that margin."""
+    Decompression in steps that double from `first_step` finds an unjammed phi. Then trials
+    are aimed with the p -> 0 line through the two lowest jammed minima (p is linear in
+    phi - phi_J along one contact network), whose zero estimates phi_J:
+    - A force-balanced trial whose pressure puts it within `marginal` resolutions of p = 0
+      counts as not jammed (MARGINAL): so close to phi_J a balanced packing can sit in a
+      valley so flat that a longer minimisation slides it to p ~ 0, and the chain of states
+      must start from a stable one. A trial on the line there is marginal whatever FIRE does,
+      and it is the costliest kind (it creeps to the step cap), so none is aimed there: the
+      trials aim a quarter resolution above that edge, until the lowest jammed minimum is
+      within a resolution of it,
+    - then a quarter resolution below the zero (lower again while they come out marginal),
+      until one is unjammed: it confirms the line down to phi_J.
+    An aimed trial that is not jammed means the line misleads (a rearrangement, or a minimum
+    not yet converged): a plain bisection step follows. phi_J is the zero of the final line."""
     hi = decide(start)
     evaluations = [_evaluation(hi)]
     if hi.verdict != JAMMED:
@@ -190,6 +196,8 @@ def find_jamming_point(
             "unjammed_start", f"the start packing at phi = {start.phi:.6f} is not jammed"
         )
     jammed = [hi]  # jammed minima, lowest phi last
+    not_jammed: list[float] = []  # phi of the trials that were not (marginal or unjammed)
+    unjammed: list[float] = []
 
     def judge(trial: Minimum) -> str:
         verdict = trial.verdict
@@ -201,40 +209,49 @@ def find_jamming_point(
         _check_trials(evaluations, max_trials)
         if verdict == JAMMED:
             jammed.append(trial)
+        else:
+            not_jammed.append(trial.packing.phi)
+        if verdict == UNJAMMED:
+            unjammed.append(trial.packing.phi)
         return verdict
 
-    lo_phi, step = None, first_step
-    while lo_phi is None:
+    step = first_step
+    while not not_jammed:
         trial = decide(hi.packing.at(hi.packing.phi - step))
         if judge(trial) == JAMMED:
             hi, step = trial, 2 * step
+    margin, bisect_next = 0.25 * resolution, False
+    confirmed_at, probe = math.inf, math.inf  # the zero an unjammed trial confirmed; last try
+    while True:
+        lo = max(x for x in not_jammed if x < hi.packing.phi)
+        zero = None if bisect_next else _p_zero(jammed)
+        bisect_next, confirming = False, False
+        if zero is not None and zero < hi.packing.phi:
+            edge = max(zero + marginal * resolution, lo)
+            if hi.packing.phi - edge > resolution:
+                phi = min(edge + margin, hi.packing.phi - margin)
+            elif abs(zero - confirmed_at) > margin:
+                phi, confirming = min(zero, probe) - margin, True
+            else:
+                break
+        elif hi.packing.phi - lo > resolution:
+            phi = 0.5 * (lo + hi.packing.phi)
         else:
-            lo_phi = trial.packing.phi
-    margin, aim_below, bisect_next = 0.25 * resolution, True, False
-    widths = [hi.packing.phi - lo_phi]  # before each aimed trial
-    while hi.packing.phi - lo_phi > resolution:
-        guess = None if bisect_next else _p_zero(jammed)
-        if guess is not None and lo_phi < guess < hi.packing.phi:
-            phi = guess - margin if aim_below else guess + margin
-            phi = min(max(phi, lo_phi + margin), hi.packing.phi - margin)
-        else:
-            phi = 0.5 * (lo_phi + hi.packing.phi)
+            break
         trial = decide(hi.packing.at(phi))
-        aim_below = judge(trial) == JAMMED
-        if aim_below:
-            hi = trial
-        else:
-            lo_phi = trial.packing.phi
-        # two aimed trials that did not halve the bracket: the line misleads (a rearrangement)
-        bisect_next = False
-        if guess is not None:
-            widths.append(hi.packing.phi - lo_phi)
-            bisect_next = len(widths) >= 3 and widths[-1] > 0.5 * widths[-3]
-            if bisect_next:
-                widths = [widths[-1]]
+        verdict = judge(trial)
+        if verdict == JAMMED:
+            hi, probe = trial, math.inf
+        elif confirming:
+            probe = phi
+            if verdict == UNJAMMED:
+                confirmed_at = zero
+        elif zero is not None:
+            bisect_next = True
     zero = _p_zero(jammed)
     phi_j = zero if zero is not None and zero < hi.packing.phi else hi.packing.phi
-    return JammingPoint(lo_phi, hi.packing.phi, phi_j, hi, evaluations)
+    lo = max((x for x in unjammed if x < hi.packing.phi), default=lo)
+    return JammingPoint(lo, hi.packing.phi, phi_j, hi, evaluations)
 
 
 def _p_zero(jammed: list[Minimum]) -> float | None:

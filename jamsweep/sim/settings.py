@@ -95,6 +95,12 @@ class QuasiStatic(FrozenModel):
         default=1e-4, ge=0, description="... or its energy changes by < this per 1000 steps"
     )
     decide_max_steps: int = Field(default=200_000, ge=1, description="FIRE steps per trial")
+    fire_dt_max: float = Field(
+        default=0.1,
+        gt=0,
+        le=0.25,
+        description="FIRE max step of trials and states, in t_c(S-S) (linearly stable < 0.26)",
+    )
     marginal: float = Field(
         default=2.0, ge=0, description="balanced within this many resolutions of p = 0: marginal"
     )
