@@ -68,7 +68,7 @@ def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
 def test_readme_quasistatic_table_is_the_saved_benchmark_output():
     """Each row of the README's phi_J table is a row of `python benchmarks/jamming_point.py`
     as saved in docs/bench/jamming-point.md."""
-    saved = (ROOT / "docs/bench/jamming-point.md").read_text().splitlines()
+    saved = (ROOT / "docs/bench/jamming-point.md").read_text().split("```")[1].splitlines()
     readme = (ROOT / "README.md").read_text()
     rows = [line.split() for line in saved if line.strip()[:1].isdigit()]
     assert len(rows) >= 3
