@@ -14,6 +14,7 @@ from jamsweep.sim.quasistatic import (
     JAMMED,
     UNJAMMED,
     Minimiser,
+    Minimum,
     Packing,
     find_jamming_point,
     states_above,
@@ -70,6 +71,61 @@ def test_square_lattice_jams_at_pi_over_4():
     assert jp.phi_lo < math.pi / 4 + 2 * RESOLUTION <= jp.phi_hi
     # p is linear in phi - phi_J to first order: the extrapolation is far inside the bracket
     assert jp.phi_j == pytest.approx(math.pi / 4, abs=1e-10)
+
+
+class LinearLaw:
+    """A stand-in for the decider with a known answer: p = slope (phi - phi_j) is jammed, and
+    so is nothing else; `holes` are phi intervals that come out unjammed all the same (a
+    network that unjams before its p reaches 0). It records the phi of every trial."""
+
+    def __init__(self, phi_j: float, slope: float = 4000.0, holes=()):
+        self.phi_j, self.slope, self.holes, self.trials = phi_j, slope, holes, []
+
+    def __call__(self, packing: Packing) -> Minimum:
+        phi = packing.phi
+        self.trials.append(phi)
+        p = self.slope * (phi - self.phi_j)
+        jammed = p > 0 and not any(a < phi < b for a, b in self.holes)
+        return Minimum(
+            packing=packing,
+            verdict=JAMMED if jammed else UNJAMMED,
+            stop=FORCES if jammed else FLOOR,
+            steps=1,
+            energy=0.0,
+            pressure=p if jammed else 0.0,
+            max_overlap=0.0,
+            residual=0.0,
+            contacts=0,
+        )
+
+
+def start_at(phi: float) -> Packing:
+    return square_lattice(2, 1.0).at(phi)
+
+
+@pytest.mark.parametrize("above", [3e-4, 4e-3])
+def test_the_search_finds_a_planted_jamming_point(above):
+    """phi_J to round-off, an unjammed trial within a resolution below it, the lowest jammed
+    minimum 2-3 resolutions above it, and no trial aimed into the marginal zone."""
+    law = LinearLaw(0.8431234567)
+    jp = find_jamming_point(start_at(law.phi_j + above), law, RESOLUTION)
+    assert jp.phi_j == pytest.approx(law.phi_j, abs=1e-12)
+    assert 0 < jp.phi_j - jp.phi_lo <= RESOLUTION
+    assert 2 * RESOLUTION <= jp.phi_hi - jp.phi_j <= 3 * RESOLUTION
+    zone = [x for x in law.trials if law.phi_j < x < law.phi_j + 2 * RESOLUTION]
+    assert not zone, zone
+    assert len(law.trials) <= 10
+
+
+def test_a_network_that_unjams_above_its_zero_is_bracketed_not_extrapolated():
+    """The packing unjams below phi_J + 1e-3 although the line through its minima reaches
+    p = 0 only at phi_J: the jamming point is that top, bracketed to the resolution."""
+    phi_j = 0.84
+    top = phi_j + 1e-3
+    law = LinearLaw(phi_j, holes=[(0.0, top)])
+    jp = find_jamming_point(start_at(phi_j + 2.5e-3), law, RESOLUTION)
+    assert jp.phi_lo <= top <= jp.phi_hi and jp.phi_hi - jp.phi_lo <= RESOLUTION
+    assert jp.phi_lo < jp.phi_j < jp.phi_hi
 
 
 def test_a_gas_loses_its_energy():

@@ -215,23 +215,20 @@ def find_jamming_point(
             unjammed.append(trial.packing.phi)
         return verdict
 
-    step = first_step
-    while not not_jammed:
-        trial = decide(hi.packing.at(hi.packing.phi - step))
-        if judge(trial) == JAMMED:
-            hi, step = trial, 2 * step
-    margin, bisect_next = 0.25 * resolution, False
+    margin, bisect_next, step = 0.25 * resolution, False, first_step
     confirmed_at, probe = math.inf, math.inf  # the zero an unjammed trial confirmed; last try
     while True:
-        lo = max(x for x in not_jammed if x < hi.packing.phi)
-        zero = None if bisect_next else _p_zero(jammed)
-        bisect_next, confirming = False, False
-        if zero is not None and zero < hi.packing.phi:
-            edge = max(zero + marginal * resolution, lo)
+        lo = max((x for x in not_jammed if x < hi.packing.phi), default=None)
+        zero = None if bisect_next else _line_zero(jammed, unjammed, hi)
+        bisect_next, confirming, aimed = False, False, False
+        if lo is None:  # nothing below the lowest jammed minimum is known not to be: decompress
+            phi, step = hi.packing.phi - step, 2 * step
+        elif zero is not None:
+            aimed, edge = True, max(zero + marginal * resolution, lo)
             if hi.packing.phi - edge > resolution:
                 phi = min(edge + margin, hi.packing.phi - margin)
             elif abs(zero - confirmed_at) > margin:
-                phi, confirming = min(zero, probe) - margin, True
+                phi, confirming, aimed = min(zero, probe) - margin, True, False
             else:
                 break
         elif hi.packing.phi - lo > resolution:
@@ -242,16 +239,26 @@ def find_jamming_point(
         verdict = judge(trial)
         if verdict == JAMMED:
             hi, probe = trial, math.inf
-        elif confirming:
+            continue
+        step = first_step  # a later decompression starts small again
+        if confirming:
             probe = phi
             if verdict == UNJAMMED:
                 confirmed_at = zero
-        elif zero is not None:
-            bisect_next = True
-    zero = _p_zero(jammed)
-    phi_j = zero if zero is not None and zero < hi.packing.phi else hi.packing.phi
+        bisect_next = aimed
+    zero = _line_zero(jammed, unjammed, hi)
+    phi_j = zero if zero is not None else 0.5 * (lo + hi.packing.phi)
     lo = max((x for x in unjammed if x < hi.packing.phi), default=lo)
     return JammingPoint(lo, hi.packing.phi, phi_j, hi, evaluations)
+
+
+def _line_zero(jammed: list[Minimum], unjammed: list[float], hi: Minimum) -> float | None:
+    """The p -> 0 zero of the two lowest jammed minima, if it lies below `hi` and above every
+    unjammed trial below `hi`: otherwise that network unjams before p reaches 0 (or the line
+    is not defined), and phi_J is left to the bracket."""
+    zero = _p_zero(jammed)
+    below = max((x for x in unjammed if x < hi.packing.phi), default=-math.inf)
+    return zero if zero is not None and below < zero < hi.packing.phi else None
 
 
 def _p_zero(jammed: list[Minimum]) -> float | None:
