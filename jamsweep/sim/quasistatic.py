@@ -175,9 +175,10 @@ def find_jamming_point(
     unjammed trial within `resolution` below it and the lowest stable jammed minimum. Every
     trial starts from the lowest jammed minimum found so far.
 
-    Decompression in steps that double from `first_step` finds an unjammed phi. Then trials
-    are aimed with the p -> 0 line through the two lowest jammed minima (p is linear in
-    phi - phi_J along one contact network), whose zero estimates phi_J:
+    Decompression in steps that double from `first_step` finds a phi that is not jammed (and
+    again whenever a jammed minimum turns up below every such phi). Then trials are aimed with
+    the p -> 0 line through the two lowest jammed minima (p is linear in phi - phi_J along one
+    contact network), whose zero estimates phi_J:
     - A force-balanced trial whose pressure puts it within `marginal` resolutions of p = 0
       counts as not jammed (MARGINAL): so close to phi_J a balanced packing can sit in a
       valley so flat that a longer minimisation slides it to p ~ 0, and the chain of states
@@ -188,7 +189,9 @@ def find_jamming_point(
     - then a quarter resolution below the zero (lower again while they come out marginal),
       until one is unjammed: it confirms the line down to phi_J.
     An aimed trial that is not jammed means the line misleads (a rearrangement, or a minimum
-    not yet converged): a plain bisection step follows. phi_J is the zero of the final line."""
+    not yet converged): a plain bisection step follows. phi_J is the zero of the final line;
+    if an unjammed trial lies above that zero (the network unjams before p reaches 0), the
+    line is not used, and phi_J is the middle of the bracket bisected to `resolution`."""
     hi = decide(start)
     evaluations = [_evaluation(hi)]
     if hi.verdict != JAMMED:
