@@ -81,3 +81,40 @@ def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
         p.read_text() for p in logs
     )
     assert all("shard" in p.read_text() for p in logs)
+
+
+def test_real_slurm_job_array_runs_quasistatic_chains_whole(slurm, tmp_path):
+    """Two quasistatic chains on a 2-task array: each task runs one chain, origin and states,
+    and the states come out complete."""
+    out = tmp_path / "qs"
+    cfg = {
+        "name": "qs-array",
+        "output": "qs",
+        "protocol": "quasistatic",
+        "system": {"n_particles": 128},
+        "grid": {"rho": [1.4], "seeds": [1, 2], "delta_phi": [1e-5, 1e-3]},
+    }
+    path = tmp_path / "qs.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    jam = [sys.executable, "-m", "jamsweep.cli"]
+    res = subprocess.run(
+        [*jam, "submit", str(path), "--tasks", "2", "--now"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    job = res.stdout.strip().split()[-1]
+    t0 = time.monotonic()
+    while subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout:
+        assert time.monotonic() - t0 < 300, "array not done after 5 min"
+        time.sleep(1)
+    logs = sorted((out / "logs").glob("*.out"))
+    assert len(logs) == 2, logs
+    res = subprocess.run([*jam, "status", str(out)], capture_output=True, text=True, timeout=60)
+    text = res.stdout + "\n".join(p.read_text() for p in logs)
+    assert "4 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, text
+    for p in logs:  # one whole chain per task: both of its states, each seed in one log only
+        seeds = {s for s in ("seed=1", "seed=2") if s in p.read_text()}
+        assert len(seeds) == 1, p.read_text()
