@@ -330,6 +330,7 @@ def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
         ({"grid": {"delta_phi": [0.0, 1e-3]}}, "grid.delta_phi must be in (0, 0.5)"),
         ({"grid": {"delta_phi": {"start": 0.0, "stop": 0.1, "num": 3, "log": True}}}, "start > 0"),
         ({"quasistatic": {"start_lo": 0.9, "start_hi": 0.8}}, "start_lo"),
+        ({"quasistatic": {"fire_dt_max": 0.3}}, "quasistatic.fire_dt_max"),  # past stability
     ],
 )
 def test_bad_quasistatic_configs_are_clear_errors(tmp_path, change, message):
