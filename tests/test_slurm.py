@@ -32,20 +32,43 @@ def test_shards_cover_every_run_exactly_once():
         parse_shard("4/4")
 
 
+SYSTEM_CONF = Path("/etc/slurm/slurm.conf")
+
+
+def _fingerprint(path: Path):
+    return (path.stat().st_mtime_ns, path.read_bytes()) if path.exists() else None
+
+
 @pytest.fixture(scope="module")
-def slurm():
+def slurm(tmp_path_factory):
+    """A private single-node SLURM: its config, state, spool, pids and logs in a temporary
+    directory named by SLURM_CONF for the test's processes; the machine's own SLURM
+    configuration is never read or written."""
     if os.geteuid() != 0 or shutil.which("slurmctld") is None:
         pytest.skip(
             "no SLURM here: needs root and Debian's slurm-wlm + munge "
             "(.ci/run installs them: apt-get install slurm-wlm munge)"
         )
+    running = subprocess.run(["pgrep", "-x", "slurmctld"], capture_output=True, text=True)
+    if running.stdout.strip():
+        pytest.skip(f"a slurmctld already runs here (pid {running.stdout.split()[0]}): not ours")
+    home = tmp_path_factory.mktemp("slurm")
+    system_conf = _fingerprint(SYSTEM_CONF)
     up = subprocess.run(
-        ["bash", str(HERE / "slurm_up.sh")], capture_output=True, text=True, timeout=180
+        ["bash", str(HERE / "slurm_up.sh"), str(home)], capture_output=True, text=True, timeout=180
     )
     if up.returncode != 0:
+        subprocess.run(["bash", str(HERE / "slurm_down.sh"), str(home)], timeout=60)
         pytest.skip(f"SLURM did not start: {up.stdout[-500:]} {up.stderr[-500:]}")
-    yield
-    subprocess.run(["bash", str(HERE / "slurm_down.sh")], timeout=60)
+    before = os.environ.get("SLURM_CONF")
+    os.environ["SLURM_CONF"] = str(home / "slurm.conf")
+    yield home
+    if before is None:
+        del os.environ["SLURM_CONF"]
+    else:
+        os.environ["SLURM_CONF"] = before
+    subprocess.run(["bash", str(HERE / "slurm_down.sh"), str(home)], timeout=60)
+    assert _fingerprint(SYSTEM_CONF) == system_conf, f"{SYSTEM_CONF} was touched"
 
 
 def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):

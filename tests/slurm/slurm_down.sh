@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Stop what slurm_up.sh started (by pid file; SIGKILL after 10 s).
-for f in /run/slurmd.pid /run/slurmctld.pid /run/munge/munged.pid; do
+# Stop what `slurm_up.sh DIR` started (by its pid files; SIGKILL after 10 s), and munged only if
+# slurm_up.sh started it.
+D=${1:?usage: slurm_down.sh DIR}
+pids=("$D/slurmd.pid" "$D/slurmctld.pid")
+[ -f "$D/munged.ours" ] && pids+=(/run/munge/munged.pid)
+for f in "${pids[@]}"; do
     [ -f "$f" ] || continue
     p=$(cat "$f")
     kill "$p" 2>/dev/null || continue

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
-# Start a single-node SLURM on this machine for the job-array test (root, no systemd).
-# Expects Debian's slurm-wlm and munge installed (.ci/run installs them). Safe to run twice.
+# Start a private single-node SLURM for the job-array test (root, no systemd):
+#   slurm_up.sh DIR   # DIR/slurm.conf (use SLURM_CONF=DIR/slurm.conf), state, spool, pids, logs
+# Nothing under /etc/slurm is read or written. munge is the machine's: started if not running,
+# with a key made only if there is none. Expects Debian's slurm-wlm and munge installed
+# (.ci/run installs them). Safe to run twice.
 set -euo pipefail
+D=${1:?usage: slurm_up.sh DIR}
 [ "$(id -u)" = 0 ] || { echo "needs root"; exit 3; }
+install -d -m 0755 "$D" "$D/state" "$D/spool"
 command -v slurmctld >/dev/null && command -v munged >/dev/null || { echo "slurm-wlm/munge not installed"; exit 3; }
 
 [ -s /etc/munge/munge.key ] || /usr/sbin/mungekey --create --force
@@ -10,7 +15,7 @@ chown munge:munge /etc/munge /etc/munge/munge.key && chmod 0700 /etc/munge && ch
 install -d -o munge -g munge -m 0755 /run/munge
 install -d -o munge -g munge -m 0700 /var/log/munge /var/lib/munge
 if ! { [ -f /run/munge/munged.pid ] && kill -0 "$(cat /run/munge/munged.pid)" 2>/dev/null; }; then
-    runuser -u munge -- /usr/sbin/munged
+    runuser -u munge -- /usr/sbin/munged && touch "$D/munged.ours"
 fi
 for _ in $(seq 50); do munge -n 2>/dev/null | unmunge >/dev/null 2>&1 && break; sleep 0.1; done
 
@@ -18,8 +23,7 @@ HOST=$(hostname -s)
 HW=$(/usr/sbin/slurmd -C | head -n1)
 MEM=$(( $(sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' <<<"$HW") * 9 / 10 ))
 TOPO=$(sed -e 's/^NodeName=[^ ]* //' -e 's/ RealMemory=.*//' <<<"$HW")
-install -d -m 0755 /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm
-cat > /etc/slurm/slurm.conf <<CONF
+cat > "$D/slurm.conf" <<CONF
 ClusterName=jamsweep-test
 SlurmctldHost=${HOST}(127.0.0.1)
 SlurmUser=root
@@ -36,12 +40,12 @@ SchedulerType=sched/backfill
 SchedulerParameters=batch_sched_delay=0
 ReturnToService=2
 MailProg=/bin/true
-StateSaveLocation=/var/spool/slurmctld
-SlurmdSpoolDir=/var/spool/slurmd
-SlurmctldPidFile=/run/slurmctld.pid
-SlurmdPidFile=/run/slurmd.pid
-SlurmctldLogFile=/var/log/slurm/slurmctld.log
-SlurmdLogFile=/var/log/slurm/slurmd.log
+StateSaveLocation=$D/state
+SlurmdSpoolDir=$D/spool
+SlurmctldPidFile=$D/slurmctld.pid
+SlurmdPidFile=$D/slurmd.pid
+SlurmctldLogFile=$D/slurmctld.log
+SlurmdLogFile=$D/slurmd.log
 AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
@@ -53,8 +57,9 @@ NodeName=${HOST} NodeAddr=127.0.0.1 ${TOPO} RealMemory=${MEM} State=UNKNOWN
 PartitionName=debug Nodes=${HOST} Default=YES MaxTime=INFINITE State=UP
 CONF
 running() { [ -f "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
-running /run/slurmctld.pid || /usr/sbin/slurmctld -c
-running /run/slurmd.pid || /usr/sbin/slurmd
+export SLURM_CONF="$D/slurm.conf"
+running "$D/slurmctld.pid" || /usr/sbin/slurmctld -c -f "$SLURM_CONF"
+running "$D/slurmd.pid" || /usr/sbin/slurmd -f "$SLURM_CONF"
 for _ in $(seq 120); do
     [ "$(sinfo -h -o %T 2>/dev/null)" = idle ] && { echo "slurm up"; exit 0; }
     sleep 0.5
