@@ -71,6 +71,31 @@ def slurm(tmp_path_factory):
     assert _fingerprint(SYSTEM_CONF) == system_conf, f"{SYSTEM_CONF} was touched"
 
 
+JAM = [sys.executable, "-m", "jamsweep.cli"]
+
+
+def submit_and_wait(path: Path, tasks: int, cwd: Path, out: Path) -> tuple[str, list[Path]]:
+    """`jamsweep submit PATH --tasks N --now` from `cwd`, wait for the array to leave the queue:
+    (`jamsweep status OUT`'s output, the tasks' logs)."""
+    res = subprocess.run(
+        [*JAM, "submit", str(path), "--tasks", str(tasks), "--now"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=cwd,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    job = res.stdout.strip().split()[-1]
+    t0 = time.monotonic()
+    while subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout:
+        assert time.monotonic() - t0 < 300, "array not done after 5 min"
+        time.sleep(1)
+    logs = sorted((out / "logs").glob("*.out"))
+    assert len(logs) == tasks, logs
+    status = subprocess.run([*JAM, "status", str(out)], capture_output=True, text=True, timeout=60)
+    return status.stdout, logs
+
+
 def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
     out = tmp_path / "out"
     cfg = {
@@ -83,24 +108,8 @@ def test_real_slurm_job_array_completes_the_campaign(slurm, tmp_path):
     path = tmp_path / "my configs" / "array.yaml"  # a space in the path
     path.parent.mkdir()
     path.write_text(yaml.safe_dump(cfg))
-    jam = [sys.executable, "-m", "jamsweep.cli"]
-    res = subprocess.run(
-        [*jam, "submit", str(path), "--tasks", "3", "--now"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        cwd=tmp_path,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
-    job = res.stdout.strip().split()[-1]
-    t0 = time.monotonic()
-    while subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout:
-        assert time.monotonic() - t0 < 300, "array not done after 5 min"
-        time.sleep(1)
-    logs = sorted((out / "logs").glob("*.out"))
-    assert len(logs) == 3, logs
-    res = subprocess.run([*jam, "status", str(out)], capture_output=True, text=True, timeout=60)
-    assert "6 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, res.stdout + "\n".join(
+    status, logs = submit_and_wait(path, 3, tmp_path, out)
+    assert "6 complete, 0 failed, 0 checkpointed, 0 pending" in status, status + "\n".join(
         p.read_text() for p in logs
     )
     assert all("shard" in p.read_text() for p in logs)
@@ -119,25 +128,9 @@ def test_real_slurm_job_array_runs_quasistatic_chains_whole(slurm, tmp_path):
     }
     path = tmp_path / "qs.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    jam = [sys.executable, "-m", "jamsweep.cli"]
-    res = subprocess.run(
-        [*jam, "submit", str(path), "--tasks", "2", "--now"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        cwd=tmp_path,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
-    job = res.stdout.strip().split()[-1]
-    t0 = time.monotonic()
-    while subprocess.run(["squeue", "-h", "-j", job], capture_output=True, text=True).stdout:
-        assert time.monotonic() - t0 < 300, "array not done after 5 min"
-        time.sleep(1)
-    logs = sorted((out / "logs").glob("*.out"))
-    assert len(logs) == 2, logs
-    res = subprocess.run([*jam, "status", str(out)], capture_output=True, text=True, timeout=60)
-    text = res.stdout + "\n".join(p.read_text() for p in logs)
-    assert "4 complete, 0 failed, 0 checkpointed, 0 pending" in res.stdout, text
+    status, logs = submit_and_wait(path, 2, tmp_path, out)
+    text = status + "\n".join(p.read_text() for p in logs)
+    assert "4 complete, 0 failed, 0 checkpointed, 0 pending" in status, text
     for p in logs:  # one whole chain per task: both of its states, each seed in one log only
         seeds = {s for s in ("seed=1", "seed=2") if s in p.read_text()}
         assert len(seeds) == 1, p.read_text()
