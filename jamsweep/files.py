@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -20,32 +20,70 @@ def _umask() -> int:
     return mask
 
 
-@contextmanager
-def atomic_path(final: Path) -> Iterator[Path]:
-    """Yields a temporary path next to `final`; on success it is fsynced and renamed to it."""
-    final = Path(final)
+def _temporary(final: Path) -> Path:
     final.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
     os.fchmod(fd, 0o666 & ~_umask())
     os.close(fd)
+    return Path(tmp)
+
+
+def _sync_file(path: Path) -> None:
+    with open(path, "rb+") as fh:
+        os.fsync(fh.fileno())
+
+
+def _sync_directory(directory: Path) -> None:
+    dir_fd = os.open(directory, os.O_RDONLY)
     try:
-        yield Path(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+@contextmanager
+def atomic_path(final: Path) -> Iterator[Path]:
+    """Yields a temporary path next to `final`; on success it is fsynced and renamed to it."""
+    final = Path(final)
+    tmp = _temporary(final)
+    try:
+        yield tmp
+        _sync_file(tmp)
         os.replace(tmp, final)
-        dir_fd = os.open(final.parent, os.O_RDONLY)
-        try:
-            os.fsync(dir_fd)
-        finally:
-            os.close(dir_fd)
+        _sync_directory(final.parent)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
+def write_bytes_atomic(path: Path, data: bytes | memoryview) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(data)
+
+
 def write_text_atomic(path: Path, text: str) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
+    write_bytes_atomic(path, text.encode())
+
+
+def write_files_atomic(files: Mapping[Path, bytes]) -> None:
+    """Replace several files together: every temporary is written and fsynced before the first
+    rename, so a failed write (a full disk) leaves all the old files, not a mix of old and new."""
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for final, data in files.items():
+            staged.append((_temporary(Path(final)), Path(final)))
+            with open(staged[-1][0], "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+    except BaseException:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+        raise
+    for tmp, final in staged:
+        os.replace(tmp, final)
+    for directory in {final.parent for _, final in staged}:
+        _sync_directory(directory)
 
 
 def remove_stale_temporaries(directory: Path, name: str) -> None:

@@ -215,7 +215,7 @@ def test_run_id_collision_is_an_error(tmp_path, result):
 
 
 def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
-    """A write that fails midway (ENOSPC, simulated in the writer) removes its temporary; the
+    """A write that fails midway (ENOSPC, simulated in the writer) leaves nothing on disk; the
     run is reported as a write error and stays pending, so the next invocation redoes it."""
     import errno
 
@@ -228,7 +228,7 @@ def test_full_disk_leaves_nothing_half_written(tmp_path, monkeypatch, result):
     monkeypatch.setattr(store, "_write_contents", no_space)
     with pytest.raises(OSError):
         write_run(tmp_path, result)
-    assert not list((tmp_path / "runs").iterdir())
+    assert not list(tmp_path.iterdir())  # the file is built in memory: nothing reached the disk
     row = execute(
         make_spec(system={"n_particles": 16}, relax={"method": "damped", "max_time": 0.5}), tmp_path
     )

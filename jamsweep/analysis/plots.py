@@ -7,6 +7,7 @@ fig09 also shows g_plus against the bin width. Needs the optional extra `plot` (
 
 from __future__ import annotations
 
+import io
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -15,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from jamsweep.analysis import fit, forcefit
-from jamsweep.files import atomic_path
+from jamsweep.files import write_files_atomic
 
 FIGURES: dict[str, Callable] = {}
 
@@ -65,7 +66,7 @@ def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
 
     out_dir.mkdir(parents=True, exist_ok=True)
     t = Tables(tables_dir)
-    written = []
+    images = {}
     for name, draw in FIGURES.items():
         fig = draw(t, plt)
         if fig is None:
@@ -73,12 +74,12 @@ def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
         for ax in fig.axes:  # minor tick labels on short log axes overlap
             ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        path = out_dir / f"{name}.png"
-        with atomic_path(path) as tmp:  # a killed reduce leaves no half-drawn figure
-            fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
+        png = io.BytesIO()
+        fig.savefig(png, format="png", dpi=120, bbox_inches="tight")
         plt.close(fig)
-        written.append(path)
-    return written
+        images[out_dir / f"{name}.png"] = png.getvalue()
+    write_files_atomic(images)  # a killed or failed reduce leaves the previous figures whole
+    return list(images)
 
 
 def _rho_colors(rhos, plt):

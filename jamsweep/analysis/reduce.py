@@ -9,6 +9,7 @@ jamsweep.analysis.fit and jamsweep.analysis.forcefit.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from collections.abc import Callable, Iterable
@@ -20,7 +21,7 @@ import pandas as pd
 
 from jamsweep.analysis import collapse, figtables, fit, forcefit
 from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
-from jamsweep.files import atomic_path, write_text_atomic
+from jamsweep.files import write_files_atomic
 from jamsweep.sim import observables
 
 TABLES = "tables"
@@ -325,14 +326,13 @@ def _clean(obj):
 
 
 def write_tables(directory: Path, red: Reduced) -> Path:
+    """All tables of a reduction, replaced together: a failed write keeps the previous set."""
     out = Path(directory) / TABLES
-    out.mkdir(exist_ok=True)
-    write_text_atomic(out / "runs.csv", red.runs.to_csv(index=False))
-    with atomic_path(out / "runs.parquet") as tmp:
-        red.runs.to_parquet(tmp, index=False)
-    write_text_atomic(out / "samples.csv", red.samples.to_csv(index=False))
-    write_text_atomic(out / "phi_c.csv", red.per_rho.to_csv(index=False))
-    for name, table in red.figure_tables.items():
-        write_text_atomic(out / f"{name}.csv", table.to_csv(index=False))
-    write_text_atomic(out / "fits.json", json.dumps(_clean(red.fits), indent=1))
+    parquet = io.BytesIO()
+    red.runs.to_parquet(parquet, index=False)
+    csv = {"runs": red.runs, "samples": red.samples, "phi_c": red.per_rho} | red.figure_tables
+    files = {out / f"{name}.csv": table.to_csv(index=False).encode() for name, table in csv.items()}
+    files[out / "runs.parquet"] = parquet.getvalue()
+    files[out / "fits.json"] = json.dumps(_clean(red.fits), indent=1).encode()
+    write_files_atomic(files)
     return out

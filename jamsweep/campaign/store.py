@@ -1,13 +1,16 @@
 """The run store: one self-describing HDF5 file per run, `DIR/runs/<run_id>.h5`.
 
-The only module that imports h5py. Files are written under a temporary name in the same directory
-and renamed when complete (files.atomic_path), so a file with the final name is always whole.
+The only module that imports h5py. A file is built in memory and its bytes are written with plain
+I/O under a temporary name in the same directory, then renamed (files.write_bytes_atomic): a file
+with the final name is always whole, and a failed write (a full disk, a file-size limit) is an
+ordinary OSError that leaves no HDF5 handle on a broken file behind.
 The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when a field
 changes meaning or disappears (adding fields keeps it).
 """
 
 from __future__ import annotations
 
+import io
 import json
 import platform
 import socket
@@ -20,7 +23,7 @@ import numba
 import numpy as np
 
 from jamsweep._version import __version__
-from jamsweep.files import atomic_path
+from jamsweep.files import write_bytes_atomic
 from jamsweep.sim.spec import RunSpec
 
 SCHEMA_VERSION = 1
@@ -48,10 +51,12 @@ def write_run(
     DIR/runs/<run_id>.h5 and return the path."""
     spec: RunSpec = result.spec
     final = run_path(directory, spec.run_id)
-    with atomic_path(final) as tmp, h5py.File(tmp, "w") as f:
+    image = io.BytesIO()
+    with h5py.File(image, "w") as f:
         _write_contents(f, result, config_yaml)
         if observables is not None:
             _write_observables(f["observables"], *observables)
+    write_bytes_atomic(final, image.getbuffer())
     return final
 
 

@@ -68,7 +68,11 @@ def reduce(
     except StoreError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
-    out = red_mod.write_tables(directory, red)
+    try:
+        out = red_mod.write_tables(directory, red)
+    except OSError as err:  # a full disk: the previous tables are kept whole
+        typer.echo(f"error: tables not written in {Path(directory) / 'tables'}: {err}", err=True)
+        raise typer.Exit(1) from None
     for r in red.failed:
         typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
     for why in red.unreadable:
@@ -87,5 +91,10 @@ def reduce(
     if figures:
         from jamsweep.analysis import plots
 
-        written = plots.draw_all(out, Path(directory) / "figures")
-        typer.echo(f"figures: {len(written)} in {Path(directory) / 'figures'}")
+        figures_dir = Path(directory) / "figures"
+        try:
+            written = plots.draw_all(out, figures_dir)
+        except OSError as err:  # the previous figures are kept whole
+            typer.echo(f"error: figures not written in {figures_dir}: {err}", err=True)
+            raise typer.Exit(1) from None
+        typer.echo(f"figures: {len(written)} in {figures_dir}")
