@@ -256,6 +256,28 @@ def test_a_quasistatic_campaign_writes_jammed_states_at_their_delta_phi(campaign
         assert data["final@attrs"]["residual_force"] < 1.01 * spec.quasistatic.force_tolerance
 
 
+def test_a_quasistatic_state_exports_each_frame_in_its_own_box(campaign, tmp_path):
+    """The state, its jamming point and its start packing each have their own box and phi."""
+    import ase.io
+
+    from jamsweep.analysis.export import export
+    from jamsweep.campaign.store import read_run
+
+    _, out = campaign
+    path = sorted((out / "runs").glob("*.h5"))[0]
+    a = read_run(path)["attrs"]
+    expected = {
+        ("final", None): (a["box_length"], a["phi"]),
+        ("snapshot", "jamming_point"): (None, a["phi_j_hi"]),
+        ("snapshot", "growth_end"): (a["start_box_length"], a["start_phi"]),
+    }
+    for (frame, snapshot), (box, phi) in expected.items():
+        atoms = ase.io.read(export(path, tmp_path / "f.xyz", "extxyz", frame, snapshot))
+        assert np.isclose(atoms.info["phi"], phi, rtol=1e-9), (frame, snapshot)
+        if box is not None:
+            assert atoms.cell.array[0, 0] == box
+
+
 def test_a_quasistatic_chain_resumes_from_its_stored_states_bitwise(campaign, monkeypatch):
     """Remove the upper states of one chain and the last of the other (what a kill leaves: the
     files written so far); the re-run makes them again from the stored state below, without

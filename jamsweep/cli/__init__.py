@@ -14,7 +14,7 @@ from typing import Annotated
 import typer
 
 from jamsweep._version import __version__
-from jamsweep.cli import bench, bisect, campaign, reduce, submit
+from jamsweep.cli import bench, bisect, campaign, export, reduce, submit
 
 app = typer.Typer(
     add_completion=False,
@@ -52,6 +52,7 @@ for name, command in (
     ("status", campaign.status),
     ("reduce", reduce.reduce),
     ("bisect", bisect.bisect),
+    ("export", export.export),
 ):
     app.command(name, help=help_text(command))(command)
 
