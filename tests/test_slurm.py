@@ -25,7 +25,6 @@ def test_shards_cover_every_run_exactly_once():
         parts = [shard(specs, k, count) for k in range(count)]
         ids = [s.run_id for p in parts for s in p]
         assert sorted(ids) == sorted(s.run_id for s in specs)
-        assert max(map(len, parts)) - min(map(len, parts)) <= 1
     # deterministic whatever the grid order
     assert [s.run_id for s in shard(specs[::-1], 1, 4)] == [s.run_id for s in shard(specs, 1, 4)]
     with pytest.raises(ValueError):

@@ -17,6 +17,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from jamsweep.campaign.balance import balanced_bins
 from jamsweep.campaign.store import StoreError, read_info, read_run, run_path, write_run
 from jamsweep.files import remove_stale_temporaries
 from jamsweep.sim.spec import RunSpec
@@ -362,16 +363,24 @@ def _execute(spec, directory, config_yaml, checkpoint_every, deadline, force, st
     return row
 
 
-def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
-    """Shard `index` of `count` of a campaign: deterministic, covering every run exactly once,
-    keeping each task (runner.tasks: a shared growth path) whole.
+def shards(specs: list[RunSpec], count: int) -> list[list[RunSpec]]:
+    """The campaign in `count` shards of nearly equal estimated cost: deterministic, covering
+    every run exactly once, keeping each task (runner.tasks: a shared growth path, a
+    quasistatic chain) whole. Tasks are balanced by task_cost (campaign.balance: LPT, then
+    refined), so shard 0 is no longer the heaviest; within a shard the costliest come first.
+    Pending runs are filtered afterwards, per task."""
+    if count < 1:
+        raise ValueError(f"{count} shards: need N >= 1")
+    ordered = sorted(tasks(specs), key=lambda t: (-task_cost(t), t[0].run_id))
+    bins = balanced_bins([task_cost(t) for t in ordered], count)
+    return [[s for i in b for s in ordered[i]] for b in bins]
 
-    Tasks are ordered by estimated cost (then first run id) and dealt round-robin, so shards get
-    similar work whatever the grid order. Pending runs are filtered afterwards, per task."""
+
+def shard(specs: list[RunSpec], index: int, count: int) -> list[RunSpec]:
+    """Shard `index` of `count` (see shards)."""
     if not 0 <= index < count:
         raise ValueError(f"shard {index}/{count}: need 0 <= I < N")
-    ordered = sorted(tasks(specs), key=lambda t: (-task_cost(t), t[0].run_id))
-    return [s for t in ordered[index::count] for s in t]
+    return shards(specs, count)[index]
 
 
 def parse_shard(text: str) -> tuple[int, int]:

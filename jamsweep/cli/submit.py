@@ -57,10 +57,8 @@ def submit(
     out = (workdir / cfg.output).resolve()
     n_tasks = min(tasks or min(-(-len(specs) // cpus), 100), len(specs))
     worst = max(
-        _makespan(
-            [runner.task_cost(t) for t in runner.tasks(runner.shard(specs, k, n_tasks))], cpus
-        )
-        for k in range(n_tasks)
+        _makespan([runner.task_cost(t) for t in runner.tasks(part)], cpus)
+        for part in runner.shards(specs, n_tasks)
     )
     try:  # default: twice the estimate at PLAN_RATE per core, plus 10 minutes
         seconds = runner.parse_duration(time_limit) if time_limit else 2 * worst / PLAN_RATE + 600
