@@ -40,8 +40,8 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check jamsweep tests benchmarks
 
-# numba's cache=True does not notice edits to a kernel's callees in other modules: after editing
-# jamsweep/sim/kernel/, clear it (CI always starts from a clean clone).
+# numba's compiled kernels (never stale: any edit under jamsweep/sim/kernel/ recompiles them all,
+# see jamsweep/sim/kernel/cache.py); this only frees the disk space.
 clean-cache:
 	find jamsweep -name '*.nbi' -delete -o -name '*.nbc' -delete
 

@@ -3,7 +3,8 @@
     base (jamsweep._version, jamsweep.files) <- sim <- campaign <- analysis <- bench <- cli
 
 A module may import from its own wing and from the wings before it, never after; the numba
-kernels (jamsweep.sim.kernel) import only numpy, numba, math and each other; the package's
+kernels (jamsweep.sim.kernel) import only numpy, numba, math and each other (the cache stamp,
+kernel.cache, also hashlib and os); the package's
 `__init__` (the public API) imports on first use, by name, and no module imports it back. Every
 import statement counts, also those inside functions (the lazy imports of the command line).
 """
@@ -18,6 +19,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "jamsweep"
 WINGS = ["base", "sim", "campaign", "analysis", "bench", "cli"]
 BASE = {"jamsweep._version", "jamsweep.files"}
 KERNEL_ALLOWED = {"numpy", "numba", "math", "jamsweep.sim.kernel"}
+# the cache stamp (kernel/cache.py) hashes the kernel sources: it reads files, it computes nothing
+CACHE_ALLOWED = KERNEL_ALLOWED | {"hashlib", "os", "__future__"}
 
 
 def module_name(root: Path, path: Path) -> str:
@@ -65,8 +68,9 @@ def violations(root: Path) -> list[str]:
             elif WINGS.index(wing(i)) > WINGS.index(wing(m)):
                 wrong.append(f"{m} ({wing(m)}) imports {i} ({wing(i)}): wings point one way")
         if m.startswith("jamsweep.sim.kernel"):
+            allowed = CACHE_ALLOWED if m == "jamsweep.sim.kernel.cache" else KERNEL_ALLOWED
             for name in imports(p, set(mods)):
-                if not any(name == a or name.startswith(a + ".") for a in KERNEL_ALLOWED):
+                if not any(name == a or name.startswith(a + ".") for a in allowed):
                     wrong.append(f"{m}: a kernel imports {name}")
     wrong += [f"import cycle: {' -> '.join(c)}" for c in cycles(graph)]
     return wrong
