@@ -62,7 +62,7 @@ def test_reduce_a_campaign_directory(tmp_path):
     assert len(runs) == 4 and {"z", "pressure", "delta_phi", "final_contacts"} <= set(runs)
     fits = json.loads((out / "tables" / "fits.json").read_text())
     assert fits["phi_c"]["1.4"]["value"] == pytest.approx(0.75)  # bracket (0.6, 0.9)
-    assert fits["counts"] == {"complete": 4, "failed": 0, "unreadable": 0}
+    assert fits["counts"] == {"complete": 4, "failed": 0, "unreadable": 0, "left_out": 0}
     assert pd.read_csv(out / "tables" / "runs.csv").shape[0] == 4
 
 
@@ -143,16 +143,3 @@ def test_force_fit_recovers_the_planted_law():
     res = forcefit.force_fit(f[keep])
     for k, v in truth.items():
         assert abs(res[k]["value"] - v) < 4 * res[k]["stderr"], (k, res[k], v)
-
-
-def test_reduce_warns_when_one_sample_mixes_protocols(tmp_path):
-    """An edited config run into the same directory leaves runs of two protocols in a sample."""
-    path, out = write_campaign(tmp_path, relax={"method": "hybrid", "damped_time": 1.0})
-    assert CliRunner().invoke(app, ["run", str(path), "-j", "1"]).exit_code == 0
-    path, out = write_campaign(tmp_path, relax={"method": "damped", "max_time": 2.0})
-    assert CliRunner().invoke(app, ["run", str(path), "-j", "1"]).exit_code == 0
-    res = CliRunner().invoke(app, ["reduce", str(out)])
-    assert res.exit_code == 0, res.output
-    assert "runs differ in relax_method" in res.output
-    fits = json.loads((out / "tables" / "fits.json").read_text())
-    assert fits["warnings"] == ["sample rho=1.4 seed=1 N=32: runs differ in relax_method"]

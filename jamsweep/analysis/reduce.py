@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from jamsweep.analysis import collapse, figtables, fit, forcefit
+from jamsweep.analysis.selection import Selection, check_not_mixed, summarise_left_out
 from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 from jamsweep.files import write_files_atomic
 from jamsweep.sim import observables
@@ -54,6 +55,7 @@ class Reduced:
     failed: list[dict] = field(default_factory=list)
     unreadable: list[str] = field(default_factory=list)
     figure_tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+    left_out: list[tuple[str, str]] = field(default_factory=list)  # (run_id, why), not selected
 
 
 class RunArrays:
@@ -99,15 +101,21 @@ def collect(
     directory: Path,
     binning: observables.GxiBinning | None = None,
     track: Track = _no_track,
-) -> tuple[pd.DataFrame, list[dict], list[str], RunArrays]:
-    """(complete runs, failed runs, unreadable files, their arrays) of DIR/runs/*.h5."""
-    rows, failed, unreadable = [], [], []
+    selection: Selection | None = None,
+) -> tuple[pd.DataFrame, list[dict], list[str], RunArrays, list[tuple[str, str]]]:
+    """(complete runs, failed runs, unreadable files, their arrays, (run id, why) of the runs
+    the selection leaves out) of DIR/runs/*.h5."""
+    rows, failed, unreadable, left_out = [], [], [], []
+    selection = selection or Selection()
     arrays = RunArrays(directory)
     paths = sorted((Path(directory) / RUNS).glob("*.h5"))
     verb = "recomputing observables" if binning else "reading runs"
     for path in track(paths, len(paths), verb):
         try:
             row = read_row(path)
+            if why := selection.reason_left_out(row):
+                left_out.append((row["run_id"], why))
+                continue
             if row.get("status") != "complete":
                 failed.append(row)
                 continue
@@ -124,21 +132,27 @@ def collect(
             unreadable.append(str(err) if isinstance(err, StoreError) else f"{path}: {err}")
             continue
         rows.append(row | g_plus_columns(arr, row))
-    return pd.DataFrame(rows), failed, unreadable, arrays
+    return pd.DataFrame(rows), failed, unreadable, arrays, left_out
 
 
 def reduce(
     directory: Path | str,
     binning: observables.GxiBinning | None = None,
     track: Track = _no_track,
+    selection: Selection | None = None,
 ) -> Reduced:
-    """All runs of a campaign directory reduced into tables and fits (what `jamsweep reduce`
-    writes and prints); `binning` recomputes the observables from /final with those g(xi) bins."""
+    """The runs of a campaign directory reduced into tables and fits (what `jamsweep reduce`
+    writes and prints): all of them, or those `selection` takes (a config's runs, --where
+    filters). Runs that mix protocols are refused unless the selection allows it. `binning`
+    recomputes the observables from /final with those g(xi) bins."""
     directory = Path(directory)
-    runs, failed, unreadable, arrays = collect(directory, binning, track)
+    selection = selection or Selection()
+    runs, failed, unreadable, arrays, left_out = collect(directory, binning, track, selection)
     if runs.empty or "jammed" not in runs:
-        raise StoreError(f"{directory}: no complete runs with observables to reduce")
+        why = f" ({'; '.join(summarise_left_out(left_out))} left out)" if left_out else ""
+        raise StoreError(f"{directory}: no complete runs with observables to reduce{why}")
     quasistatic = _one_kind(directory, runs)
+    warnings = check_not_mixed(directory, runs, selection)
     if quasistatic:  # each state against its own sample's phi_J, over the whole range
         samples = fit.phi_j_per_sample(runs)
         window = fit.scaling_window(runs, max_delta_phi=np.inf, min_pn2=0.0)
@@ -180,14 +194,20 @@ def reduce(
         "stderr from 200 bootstrap resamplings of samples within each rho; eta_plus from "
         f"g_plus at bin width {GPLUS_RESOLUTIONS[0]:g} <delta>/s, resolved runs only",
         "observables": "recomputed from /final" if binning else "as stored in /observables",
-        "counts": {"complete": len(runs), "failed": len(failed), "unreadable": len(unreadable)},
-        "warnings": fit.mixed_protocols(runs),
+        "counts": {
+            "complete": len(runs),
+            "failed": len(failed),
+            "unreadable": len(unreadable),
+            "left_out": len(left_out),
+        },
+        "selection": selection.describe() | {"left_out": summarise_left_out(left_out)},
+        "warnings": warnings,
     }
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
     if quasistatic:  # each state against its own phi_J: the finite-size collapse
         tables["collapse"] = collapse.collapse_table(runs)
         fits["collapse"] = collapse.crossover(tables["collapse"])
-    return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables)
+    return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables, left_out)
 
 
 def _one_kind(directory: Path, runs: pd.DataFrame) -> bool:
@@ -200,7 +220,7 @@ def _one_kind(directory: Path, runs: pd.DataFrame) -> bool:
         raise StoreError(
             f"{directory}: {int(quasistatic.sum())} quasistatic states and "
             f"{int((~quasistatic).sum())} runs of protocol {others} in one directory: "
-            "reduce them apart (copy each protocol's runs to its own DIR/runs)"
+            "reduce them apart (--where protocol=quasistatic, or --config CONFIG)"
         )
     return bool(quasistatic.all())
 

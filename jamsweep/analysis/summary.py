@@ -142,7 +142,8 @@ def summary(fits: dict) -> str:
     c = fits.get("counts", {})
     out = [
         f"{c.get('complete', 0)} complete runs ({fits.get('observables', '')}); "
-        f"{c.get('failed', 0)} failed, {c.get('unreadable', 0)} unreadable",
+        f"{c.get('failed', 0)} failed, {c.get('unreadable', 0)} unreadable"
+        + (f", {c['left_out']} left out by the selection" if c.get("left_out") else ""),
         "",
     ]
     out += _table(["quantity", "jamsweep", "report"], main_rows(fits))

@@ -9,7 +9,23 @@ import typer
 
 
 def reduce(
-    directory: Annotated[Path, typer.Argument(help="campaign output directory")],
+    directory: Annotated[
+        Path | None,
+        typer.Argument(help="campaign output directory (default: the --config's output)"),
+    ] = None,
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", "-c", help="reduce only the runs of this campaign config"),
+    ] = None,
+    where: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="reduce only runs with KEY=VALUE (repeatable), e.g. protocol=independent"
+        ),
+    ] = None,
+    allow_mixed: Annotated[
+        bool, typer.Option(help="fit runs of different protocols or relax methods together")
+    ] = False,
     recompute: Annotated[
         bool,
         typer.Option(help="recompute every observable from /final instead of reading /observables"),
@@ -29,12 +45,18 @@ def reduce(
 
     The fits are phi_c per sample and per rho, the weighted-sum model (Eq. 8), the critical
     exponents shared by all rho with per-rho amplitudes, <delta>_G, the P(f*) fit (Eq. 15) and
-    the Eq. 16-21 coefficient scalings. Tables go to DIR/tables, figures to DIR/figures."""
+    the Eq. 16-21 coefficient scalings. Tables go to DIR/tables, figures to DIR/figures.
+
+    A directory may hold runs of several configs. --config and --where take only those asked
+    for, and the runs left out are counted by reason. Runs that differ in protocol or relax
+    method, or samples whose runs differ in any protocol parameter, are refused (exit 2) unless
+    --allow-mixed."""
     from rich.progress import track
 
     from jamsweep.analysis import reduce as red_mod
+    from jamsweep.analysis.selection import Selection, SelectionError, parse_where
     from jamsweep.analysis.summary import summary
-    from jamsweep.campaign.config import Observables
+    from jamsweep.campaign.config import ConfigError, Observables
     from jamsweep.campaign.store import StoreError
     from jamsweep.sim.observables import GxiBinning
 
@@ -60,11 +82,28 @@ def reduce(
             typer.echo("error: --figures needs matplotlib: pip install 'jamsweep[plot]'", err=True)
             raise typer.Exit(2) from None
 
+    try:
+        filters = parse_where(where or [])
+        if config is not None:
+            selection = Selection.from_config(config, where=filters, allow_mixed=allow_mixed)
+        else:
+            selection = Selection(where=filters, allow_mixed=allow_mixed)
+    except (SelectionError, ConfigError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    if directory is None:
+        if config is None:
+            typer.echo("error: give the campaign directory, or --config CONFIG", err=True)
+            raise typer.Exit(2)
+        from jamsweep.cli.common import load_or_exit
+
+        directory = load_or_exit(config).output
+
     def progress(items, total, what):
         return track(items, total=total, description=what, transient=True) if total > 50 else items
 
     try:
-        red = red_mod.reduce(directory, binning, track=progress)
+        red = red_mod.reduce(directory, binning, track=progress, selection=selection)
     except StoreError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
@@ -77,15 +116,15 @@ def reduce(
         typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
     for why in red.unreadable:
         typer.echo(f"  unreadable: {why}")
+    for line in red.fits["selection"]["left_out"]:
+        typer.echo(f"  left out: {line}")
     warnings = red.fits["warnings"]
     for w in warnings[:10]:
         typer.echo(f"warning: {w}", err=True)
     if len(warnings) > 10:
         typer.echo(f"warning: ... and {len(warnings) - 10} more samples like these", err=True)
     if warnings:
-        typer.echo(
-            "warning: runs of different protocols share samples; reduce them apart", err=True
-        )
+        typer.echo("warning: runs of different protocols share samples (--allow-mixed)", err=True)
     typer.echo(summary(red.fits))
     typer.echo(f"tables: {out}")
     if figures:
