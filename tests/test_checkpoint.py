@@ -285,3 +285,42 @@ def test_snapshots_survive_a_resume_and_reach_the_file(tmp_path):
     for k, (t, pos, _) in enumerate(ref.snapshots):
         assert data[f"snapshots/{k}@attrs"]["time"] == t
         assert np.array_equal(data[f"snapshots/{k}/positions"], pos)
+
+
+def test_a_killed_shared_growth_task_resumes_its_path_bitwise(tmp_path):
+    """A real `jamsweep run` of one shared growth path is SIGKILLed while the path grows, before
+    any branch exists; the re-run resumes the path from its restart point (it says so) and
+    writes the branches an uninterrupted run writes, bitwise. Before, the path regrew from 0."""
+    from jamsweep.sim.checkpoint import path_checkpoint_path
+
+    cfg = tmp_path / "sg.yaml"
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "name": "sg",
+                "output": str(tmp_path / "out"),
+                "protocol": "shared-growth",
+                "system": {"n_particles": 1024},
+                "grid": {"phi": [0.82, 0.86], "seeds": [1]},
+                "relax": {"method": "hybrid", "damped_time": 1.0},
+            }
+        )
+    )
+    specs = expand_grid(load_config(cfg))
+    out = tmp_path / "out"
+    cp = path_checkpoint_path(out, specs[0].path_spec().run_id)
+    proc = _start(cfg)
+    _wait_for(cp, proc)
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert cp.exists() and not list((out / "runs").glob("*.h5"))
+    proc = _start(cfg)
+    text = proc.communicate(timeout=600)[0]
+    assert proc.returncode == 0 and "2 complete" in text, text
+    assert "resuming its growth" in text, text
+    assert not cp.exists()  # every branch written: the path's restart point is gone
+    for spec in specs:
+        ref = run_scene(spec)  # its own path, grown uninterrupted
+        data = read_run(run_path(out, spec.run_id))
+        assert np.array_equal(data["final/positions"], ref.final_positions)
+        assert np.array_equal(data["snapshots/growth_end/positions"], ref.growth_positions)

@@ -212,6 +212,29 @@ def test_shared_growth_resumes_a_campaign_and_a_branch_checkpoint(tmp_path):
     assert res.steps_growth == shared.SharedPath(mid, max(PHIS)).crossing_step(mid.phi)
 
 
+def test_a_stopped_path_resumes_from_its_checkpoint_bitwise(tmp_path):
+    """A path stopped mid-growth (as on SIGTERM) leaves a restart point; a new path resumes
+    there, not from placement, and its branches above and below that step equal an
+    uninterrupted path's, bitwise."""
+    low, mid, _ = expand_grid(load_config(shared_campaign(tmp_path, seeds=(1,))))
+    cp = tmp_path / "path.npz"
+    first = shared.SharedPath(mid, max(PHIS), max_saved=0, checkpointer=StopAfter(cp, "growth", 40))
+    with pytest.raises(Interrupted):
+        first.start(mid.phi)
+    assert cp.exists()
+    again = shared.SharedPath(mid, max(PHIS), max_saved=0, checkpointer=Checkpointer(cp, 1e9))
+    every = mid.integration.check_interval
+    assert again.resumed_at == again.scene.step == 40 * every
+    assert again.scene.step < again.crossing_step(low.phi) < again.crossing_step(mid.phi)
+    reference = shared.SharedPath(mid, max(PHIS))
+    for spec in (mid, low):  # low after mid: below the live step, regrown from placement
+        got = Scene(again.branch_spec(spec.phi), start=again.start(spec.phi)).run()
+        want = reference.branch(spec.phi).run()
+        np.testing.assert_array_equal(got.final_positions, want.final_positions)
+        np.testing.assert_array_equal(got.growth_positions, want.growth_positions)
+        np.testing.assert_array_equal(again.initial, reference.initial)
+
+
 def test_shards_keep_a_shared_path_whole_and_count_its_growth_once(tmp_path):
     specs = expand_grid(load_config(shared_campaign(tmp_path, seeds=(1, 2, 3))))
     parts = [runner.shard(specs, k, 2) for k in range(2)]

@@ -185,15 +185,36 @@ def execute_task(
         return execute_chain(task, directory, config_yaml, deadline, force, echo)
     paths: dict = {}  # this task's growth path, built on first use
     rows = []
+
+    def path_checkpointer(key: str):
+        return _path_checkpointer(Path(directory), key, checkpoint_every, deadline, force, echo)
+
     for k, spec in enumerate(task, 1):
         text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
-        start = None if spec.shared_phi_end is None else lazy_start(spec, paths)
+        start = None if spec.shared_phi_end is None else lazy_start(spec, paths, path_checkpointer)
         rows.append(execute(spec, directory, text, checkpoint_every, deadline, force, start))
         if echo:
             print(
                 f"[{k}/{len(task)} of its path] {run_line(rows[-1])}", file=sys.stderr, flush=True
             )
+    if all(r["status"] in ("complete", "failed") for r in rows):
+        for path in paths.values():  # every branch is written: the path is not needed again
+            path.checkpointer.remove()
     return rows
+
+
+def _path_checkpointer(directory, key, every, deadline, force, echo):
+    """The restart points of shared growth path `key` (SharedPath), removed with --force."""
+    from jamsweep.sim.checkpoint import Checkpointer, path_checkpoint_path
+
+    where = path_checkpoint_path(directory, key)
+    remove_stale_temporaries(where.parent, where.name)  # left by a killed writer
+    cp = Checkpointer(where, every, deadline)
+    if force:
+        cp.remove()
+    elif echo and where.exists():
+        print(f"path {key}: resuming its growth from {where}", file=sys.stderr, flush=True)
+    return cp
 
 
 def execute_chain(

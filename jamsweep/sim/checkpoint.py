@@ -46,6 +46,11 @@ def checkpoint_path(directory: Path, run_id: str) -> Path:
     return Path(directory) / CHECKPOINTS / f"{run_id}.npz"
 
 
+def path_checkpoint_path(directory: Path, path_id: str) -> Path:
+    """A shared growth path's restart point (its id is the path spec's run id)."""
+    return Path(directory) / CHECKPOINTS / f"path-{path_id}.npz"
+
+
 class Checkpointer:
     """Decides when a scene writes its restart point, writes it, and resumes from it."""
 
@@ -83,7 +88,11 @@ class Checkpointer:
     # -- writing ----------------------------------------------------------------------------
     def at_chunk_end(self, scene: Scene, st: State) -> None:
         now = time.monotonic()
-        stop = self.stop_requested or (self.deadline is not None and time.time() >= self.deadline)
+        stop = (
+            self.stop_requested
+            or STOP["requested"]  # a shared path's checkpointer has no handler of its own
+            or (self.deadline is not None and time.time() >= self.deadline)
+        )
         saved = False
         if stop or now - self.last >= self.every:
             try:

@@ -29,6 +29,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -38,24 +39,43 @@ from jamsweep.sim.scene import Scene, SceneResult
 from jamsweep.sim.spec import RunSpec
 from jamsweep.sim.state import Start
 
+if TYPE_CHECKING:
+    from jamsweep.sim.checkpoint import Checkpointer
+
 MAX_SAVED = 64
 
 
 class SharedPath:
-    """The growth path of one sample to phi_end; `branch(phi)` gives a Scene at phi."""
+    """The growth path of one sample to phi_end; `branch(phi)` gives a Scene at phi.
 
-    def __init__(self, sample: RunSpec, phi_end: float, max_saved: int = MAX_SAVED):
+    With a `checkpointer` (sim.checkpoint.Checkpointer) the live path writes restart points as
+    a run does, resumes from one when it is created, and stops (Interrupted) when a stop is
+    requested: a killed task regrows nothing it had grown. Growth is independent of chunking,
+    so the resumed path, and every branch from it, is bitwise the uninterrupted one."""
+
+    def __init__(
+        self,
+        sample: RunSpec,
+        phi_end: float,
+        max_saved: int = MAX_SAVED,
+        checkpointer: Checkpointer | None = None,
+    ):
         if not 0.0 < phi_end < 1.0:
             raise ValueError(f"phi_end = {phi_end} must be in (0, 1)")
         self.spec_end = sample.model_copy(update={"phi": phi_end, "shared_phi_end": None})
         self.phi_end = phi_end
+        self.checkpointer = checkpointer
         self.scene = Scene(self.spec_end)
-        self.live = self.scene._make_state()  # raises SimulationFailure("init") if RSA fails
+        resumed = checkpointer.resume(self.scene) if checkpointer is not None else None
+        self.resumed_at = None if resumed is None else self.scene.step
+        # raises SimulationFailure("init") if RSA fails
+        self.live = resumed if resumed is not None else self.scene._make_state()
         self.initial = self.scene.initial_positions
         n = self.scene.n_growth
         every = self.spec_end.integration.check_interval
         self.save_every = max(every, math.ceil(n / max_saved)) if max_saved else 0
-        self.saved: dict[int, object] = {0: copy.deepcopy(self.live)}
+        # a resumed path has no copy below its step: a branch there regrows from placement
+        self.saved: dict[int, object] = {} if resumed is not None else {0: copy.deepcopy(self.live)}
 
     def crossing_step(self, phi: float) -> int:
         s = self.spec_end
@@ -64,23 +84,28 @@ class SharedPath:
         grow = (math.sqrt(phi / self.phi_end) / s.initial_fraction - 1.0) / (s.growth_rate * s.h)
         return min(max(0, math.ceil(grow - 1e-9)), self.scene.n_growth)
 
-    def _grow(self, scene: Scene, st, to_step: int, save: bool) -> None:
+    def _grow(self, scene: Scene, st, to_step: int, live: bool) -> None:
         every = self.spec_end.integration.check_interval
         while scene.step < to_step:
             scene._md(st, min(every, to_step - scene.step))
-            if save and self.save_every and scene.step % self.save_every == 0:
+            if live and self.save_every and scene.step % self.save_every == 0:
                 self.saved[scene.step] = copy.deepcopy(st)
+            if live and self.checkpointer is not None:
+                self.checkpointer.at_chunk_end(scene, st)  # may write, or stop: Interrupted
 
     def state_at(self, step: int):
         """A copy of the path's state after `step` steps (growing the live path if needed)."""
         if step >= self.scene.step:
-            self._grow(self.scene, self.live, step, save=True)
+            self._grow(self.scene, self.live, step, live=True)
             return copy.deepcopy(self.live)
-        start = max(k for k in self.saved if k <= step)
-        st = copy.deepcopy(self.saved[start])
         regrow = Scene(self.spec_end)
-        regrow.step = start
-        self._grow(regrow, st, step, save=False)
+        below = [k for k in self.saved if k <= step]
+        if below:
+            regrow.step = max(below)
+            st = copy.deepcopy(self.saved[regrow.step])
+        else:
+            st = regrow._make_state()
+        self._grow(regrow, st, step, live=False)
         return st
 
     def branch_spec(self, phi: float) -> RunSpec:
@@ -98,16 +123,22 @@ class SharedPath:
         return Scene(self.branch_spec(phi), start=self.start(phi))
 
 
-def lazy_start(spec: RunSpec, paths: dict[str, SharedPath]) -> Callable[[], Start]:
+def lazy_start(
+    spec: RunSpec,
+    paths: dict[str, SharedPath],
+    checkpointer: Callable[[str], Checkpointer] | None = None,
+) -> Callable[[], Start]:
     """The start of shared-growth run `spec`, computed when called: from its sample's path in
     `paths` (keyed by path run id), grown there first if missing. Runs that share `paths`
     share growth. A failed growth raises SimulationFailure inside the run, which fails it. The
-    path keeps no copies (runner tasks branch in rising phi: a lower phi regrows from 0)."""
+    path keeps no copies (runner tasks branch in rising phi: a lower phi regrows from 0).
+    `checkpointer(key)` gives the path's restart points (SharedPath)."""
 
     def start() -> Start:
         key = spec.path_spec().run_id
         if key not in paths:
-            paths[key] = SharedPath(spec, spec.shared_phi_end, max_saved=0)
+            cp = checkpointer(key) if checkpointer is not None else None
+            paths[key] = SharedPath(spec, spec.shared_phi_end, max_saved=0, checkpointer=cp)
         return paths[key].start(spec.phi)
 
     return start
