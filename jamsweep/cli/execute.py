@@ -12,6 +12,7 @@ import typer
 
 from jamsweep.campaign.config import parse_config
 from jamsweep.campaign.grid import expand_grid
+from jamsweep.cli.watch import RunFileWatcher, Tally
 
 
 def warm_numba_cache() -> None:
@@ -123,10 +124,12 @@ def execute_all(
     force: bool = False,
     backend: str = "loky",
     scheduler: str | None = None,
+    show_bar: bool | None = None,
 ) -> list[dict]:
     """Run (spec, config_yaml) pairs into out/runs in parallel, task by task (runner.tasks: a
-    shared growth path is one task), with a progress bar (or one line per run when stderr is
-    not a terminal); returns runner.execute's rows."""
+    shared growth path is one task), with a progress bar that advances per run, also inside a
+    task (or one line per run when stderr is not a terminal: `show_bar` None); returns
+    runner.execute's rows."""
     from joblib import Parallel, delayed
     from rich.progress import (
         BarColumn,
@@ -151,13 +154,25 @@ def execute_all(
         TextColumn("{task.fields[failed]} failed"),
         TimeRemainingColumn(),
     )
+    show_bar = sys.stderr.isatty() if show_bar is None else show_bar
+    # runs of multi-run tasks (shared paths, chains) end long before their task returns
+    inside = {s.run_id for t in work if len(t) > 1 for s in t}
     with (
         stop_on_signals(),
         parallel_backend(backend, scheduler) as dask_jobs,
-        Progress(*columns, disable=not sys.stderr.isatty(), transient=False) as bar,
+        Progress(*columns, disable=not show_bar, transient=False) as bar,
     ):
         task = bar.add_task(label, total=len(todo), failed=0)
-        lines = not sys.stderr.isatty()
+        n_failed = 0
+
+        def advance(run_id: str, failed: bool) -> None:
+            nonlocal n_failed
+            n_failed += failed
+            bar.update(task, advance=1, failed=n_failed)
+
+        tally = Tally(advance)
+        watching = RunFileWatcher(out, inside, tally) if show_bar and inside else None
+        lines = not show_bar
         # a shared path's task can take hours: its worker logs each run as it ends (loky workers
         # share our stderr; dask workers log elsewhere, so then we log them after the task)
         in_worker = lines and backend == "loky"
@@ -173,12 +188,12 @@ def execute_all(
             )
             for t in work
         )
-        for task_rows in results:
-            logged = in_worker and len(task_rows) > 1
-            for row in task_rows:
-                rows.append(row)
-                n_failed = sum(r["status"] == "failed" for r in rows)
-                bar.update(task, advance=1, failed=n_failed)
-                if lines and not logged:
-                    typer.echo(f"[{len(rows)}/{len(todo)}] {run_line(row)}", err=True)
+        with watching or contextlib.nullcontext():
+            for task_rows in results:
+                logged = in_worker and len(task_rows) > 1
+                for row in task_rows:
+                    rows.append(row)
+                    tally.count(row["run_id"], row["status"] == "failed", "row")
+                    if lines and not logged:
+                        typer.echo(f"[{len(rows)}/{len(todo)}] {run_line(row)}", err=True)
     return rows
