@@ -313,6 +313,70 @@ def test_a_quasistatic_chain_resumes_from_its_stored_states_bitwise(campaign, mo
         assert after[name][1] == box
 
 
+def test_a_chain_stopped_before_its_first_state_keeps_its_origin(campaign, tmp_path, monkeypatch):
+    """The origin (start bisection and phi_J search: minutes at N = 4096) is saved as soon as
+    it is found. A chain that breaks off before any state is stored resumes from it without
+    finding it again, with the same states, bitwise; the file goes once the states exist."""
+    from jamsweep.campaign import runner
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.sim import chain
+
+    cfg, out = campaign
+    task = next(t for t in runner.tasks(expand_grid(load_config(cfg))) if t[0].seed == 1)
+    fresh = tmp_path / "fresh"
+    made = chain.state
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("killed")
+
+    monkeypatch.setattr(chain, "state", broken)
+    rows = runner.execute_task(task, fresh)
+    assert rows[0]["status"] == "error" and not list((fresh / "runs").glob("*.h5"))
+    saved = chain.origin_path(fresh, runner._chain_key(task[0]))
+    assert saved.exists()
+
+    def no_origin(spec, stop_check=None):
+        raise AssertionError("the origin was saved")
+
+    monkeypatch.setattr(chain, "state", made)
+    monkeypatch.setattr(chain, "find_origin", no_origin)
+    rows = runner.execute_task(task, fresh)
+    assert all(r["status"] == "complete" for r in rows), rows
+    assert not saved.exists()
+    before = finals(out)
+    for name, (pos, box) in finals(fresh).items():
+        np.testing.assert_array_equal(pos, before[name][0])
+        assert box == before[name][1]
+
+
+def test_a_stop_during_the_origin_is_honoured_between_its_branches(tmp_path, monkeypatch):
+    """SIGTERM (the stop flag) while the start bisection runs: the chain stops before the next
+    branch, instead of after its origin and a state (minutes at N = 4096); nothing written."""
+    from jamsweep.campaign import runner
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.sim import checkpoint, shared
+
+    branches = []
+    branch = shared.SharedPath.branch
+
+    def branch_then_stop(self, phi):
+        branches.append(phi)
+        checkpoint.STOP["requested"] = True  # what the signal handler does
+        return branch(self, phi)
+
+    monkeypatch.setitem(checkpoint.STOP, "requested", False)
+    monkeypatch.setattr(shared.SharedPath, "branch", branch_then_stop)
+    cfg = qs_campaign(tmp_path, seeds=(1,))
+    (task,) = runner.tasks(expand_grid(load_config(cfg)))
+    rows = runner.execute_task(task, tmp_path / "qs")
+    assert len(branches) == 1
+    assert rows[0]["status"] == "not started" and "start and phi_J" in rows[0]["stop_reason"]
+    assert {r["status"] for r in rows} == {"not started"}
+    assert not list((tmp_path / "qs").rglob("*.h5")) and not list((tmp_path / "qs").rglob("*.npz"))
+
+
 def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
     """A real `jamsweep run` killed (SIGKILL) once its chain has stored two states: the
     re-run finishes the chain with the same states, bitwise, as one uninterrupted run."""

@@ -232,11 +232,29 @@ def execute_chain(
     is the origin recomputed. Never raises."""
     from jamsweep.sim import chain
     from jamsweep.sim.checkpoint import stop_requested
-    from jamsweep.sim.errors import SimulationFailure
+    from jamsweep.sim.errors import Interrupted, SimulationFailure
 
     directory = Path(directory)
     origin, below_state, rows = None, {}, []  # below_state: delta_phi -> packing made here
     no_origin: SimulationFailure | None = None  # the chain cannot start: its states all fail
+    key = _chain_key(task[0])
+    origin_file = chain.origin_path(directory, key)
+
+    def stop_check() -> None:  # between the origin's branches and trials
+        if stop_requested() or (deadline is not None and time.time() >= deadline):
+            raise Interrupted("stopped while finding the chain's start and phi_J")
+
+    def find_origin(spec: RunSpec):
+        """The origin saved by an earlier invocation, or found now and saved (so that a kill
+        during the first state does not cost it again)."""
+        found = None if force else chain.load_origin(origin_file, key)
+        if found is None:
+            found = chain.find_origin(spec, stop_check)
+            try:
+                chain.save_origin(origin_file, found, key)
+            except OSError as err:  # a full disk: the states still get made
+                print(f"jamsweep: could not save {origin_file}: {err}", file=sys.stderr)
+        return found
 
     def stored(spec: RunSpec) -> dict | None:
         path = run_path(directory, spec.run_id)
@@ -273,11 +291,13 @@ def execute_chain(
                 if origin is None:
                     found = (stored(s) for s in _chain_specs(spec))
                     data = next((d for d in found if d is not None), None)
-                    origin = chain.origin_from_file(data) if data else chain.find_origin(spec)
+                    origin = chain.origin_from_file(data) if data else find_origin(spec)
                 res = chain.state(spec, origin, below)
                 write_run(directory, res, text, measure(res))
                 below_state[spec.delta_phi] = chain.packing_from_result(res)
                 rows.append(_row(spec, res.status, res.stop_reason, res))
+        except Interrupted as why:  # a stop during the origin: nothing of it is lost but time
+            rows.append(_row(spec, "not started", str(why)))
         except SimulationFailure as err:  # the chain's start or phi_J: every state fails alike
             no_origin = no_origin or (err if origin is None else None)
             res = chain.failed(spec, err)
@@ -289,6 +309,8 @@ def execute_chain(
             print(
                 f"[{k}/{len(task)} of its chain] {run_line(rows[-1])}", file=sys.stderr, flush=True
             )
+    if all(r["status"] in ("complete", "failed") for r in rows):
+        origin_file.unlink(missing_ok=True)  # the states hold the origin now
     return rows
 
 

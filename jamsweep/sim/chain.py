@@ -13,11 +13,16 @@ resumes from its stored states (`Resume`) and gives bitwise the states of one ru
 
 from __future__ import annotations
 
+import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from jamsweep._version import __version__
+from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.scene import SceneResult
@@ -31,6 +36,7 @@ STOP_REASONS = {
     qs.FLOOR: UNJAMMED,
     qs.PLATEAU: "plateau",
 }
+ORIGIN_FORMAT = 1
 SERIES = ("time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contacts")
 
 
@@ -86,18 +92,26 @@ class Origin:
         )
 
 
-def find_origin(spec: RunSpec) -> Origin:
-    """Steps 1 and 2 for the sample of `spec` (any state of the chain)."""
+def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> Origin:
+    """Steps 1 and 2 for the sample of `spec` (any state of the chain). `stop_check` is called
+    before every branch of the start bisection and every trial of the phi_J search, and may
+    raise (sim.errors.Interrupted) to stop there: at N = 4096 the origin takes minutes."""
     t0 = time.perf_counter()
     q = spec.quasistatic
-    b = bisect(spec.sample_spec(), q.start_lo, q.start_hi, q.start_resolution)
+    b = bisect(spec.sample_spec(), q.start_lo, q.start_hi, q.start_resolution, None, stop_check)
     if b.hi_result is None or b.note:
         raise SimulationFailure("start", f"no start packing: {b.note or 'no jammed branch'}")
     res = b.hi_result
     start = qs.Packing(res.final_positions, res.diameters, res.box_length)
     decide, _ = minimisers(spec)
+
+    def decide_unless_stopped(packing: qs.Packing) -> qs.Minimum:
+        if stop_check is not None:
+            stop_check()
+        return decide(packing)
+
     jp = qs.find_jamming_point(
-        start, decide, q.resolution, first_step=q.first_step, marginal=q.marginal
+        start, decide_unless_stopped, q.resolution, first_step=q.first_step, marginal=q.marginal
     )
     return Origin(
         phi_j=jp.phi_j,
@@ -192,6 +206,69 @@ def origin_from_file(data: dict) -> Origin:
         start_initial=data["initial/positions"],
         start_growth_steps=int(a["start_growth_steps"]),
         seconds=float(a.get("origin_seconds", 0.0)),
+    )
+
+
+# -- a quasistatic chain's origin ---------------------------------------------------------------
+def origin_path(directory: Path, chain_key: str) -> Path:
+    """The origin of a quasistatic chain (runner._chain_key), kept until its states exist."""
+    return Path(directory) / "checkpoints" / f"chain-{chain_key}.npz"
+
+
+def save_origin(path: Path, origin: Origin, chain_key: str) -> None:
+    """Write an Origin (start packing and jamming point) as found, atomically."""
+    meta = dict(
+        format=ORIGIN_FORMAT,
+        jamsweep_version=__version__,
+        chain_key=chain_key,
+        phi_j=origin.phi_j,
+        phi_lo=origin.phi_lo,
+        phi_hi=origin.phi_hi,
+        trials=origin.trials,
+        start_growth_steps=origin.start_growth_steps,
+        seconds=origin.seconds,
+        start_L=origin.start.L,
+        jamming_point_L=origin.jamming_point.L,
+    )
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(
+            fh,
+            meta=np.array(json.dumps(meta)),
+            diameters=origin.start.diameters,
+            start=origin.start.positions,
+            start_initial=origin.start_initial,
+            jamming_point=origin.jamming_point.positions,
+        )
+
+
+def load_origin(path: Path, chain_key: str) -> Origin | None:
+    """The Origin saved for this chain, or None (none, another chain's or version's, or
+    unreadable: it is then found again, which costs time, never a wrong state)."""
+    if not Path(path).exists():
+        return None
+    try:
+        with np.load(path) as z:
+            meta = json.loads(str(z["meta"]))
+            arrays = {k: z[k] for k in z.files if k != "meta"}
+    except Exception:  # truncated (BadZipFile), corrupt, unreadable
+        return None
+    if (meta.get("format"), meta.get("jamsweep_version"), meta.get("chain_key")) != (
+        ORIGIN_FORMAT,
+        __version__,
+        chain_key,
+    ):
+        return None
+    d = arrays["diameters"]
+    return Origin(
+        phi_j=meta["phi_j"],
+        phi_lo=meta["phi_lo"],
+        phi_hi=meta["phi_hi"],
+        trials=meta["trials"],
+        jamming_point=qs.Packing(arrays["jamming_point"], d, meta["jamming_point_L"]),
+        start=qs.Packing(arrays["start"], d, meta["start_L"]),
+        start_initial=arrays["start_initial"],
+        start_growth_steps=meta["start_growth_steps"],
+        seconds=meta["seconds"],
     )
 
 

@@ -176,11 +176,17 @@ class Bisection:
 
 
 def bisect(
-    sample: RunSpec, lo: float, hi: float, resolution: float, phi_end: float | None = None
+    sample: RunSpec,
+    lo: float,
+    hi: float,
+    resolution: float,
+    phi_end: float | None = None,
+    stop_check: Callable[[], None] | None = None,
 ) -> Bisection:
     """phi_c of one sample by bisection on its shared growth path: the bracket [lo, hi] must be
     unjammed at lo and jammed at hi; halved until narrower than `resolution`. Each evaluation
-    is a branch relaxed with the sample's relax settings."""
+    is a branch relaxed with the sample's relax settings. `stop_check` is called before each
+    one; it may raise (sim.errors.Interrupted) to stop the bisection."""
     t0 = time.perf_counter()
     out = Bisection(sample.rho, sample.seed, sample.n_particles, lo, hi)
     try:
@@ -192,6 +198,8 @@ def bisect(
         return out
 
     def verdict(phi: float) -> bool | None:
+        if stop_check is not None:
+            stop_check()
         res = path.branch(phi).run()
         ok = res.status == "complete"
         j = jammed(res) if ok else None
