@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -65,9 +65,11 @@ def write_text_atomic(path: Path, text: str) -> None:
     write_bytes_atomic(path, text.encode())
 
 
-def write_files_atomic(files: Mapping[Path, bytes]) -> None:
+def write_files_atomic(files: Mapping[Path, bytes], stale: Iterable[Path] = ()) -> None:
     """Replace several files together: every temporary is written and fsynced before the first
-    rename, so a failed write (a full disk) leaves all the old files, not a mix of old and new."""
+    rename, so a failed write (a full disk) leaves all the old files, not a mix of old and new.
+    Then the `stale` files (an earlier set's that this one does not have) are removed. Only a
+    kill between the renames, a few system calls, can leave a mix."""
     staged: list[tuple[Path, Path]] = []
     try:
         for final, data in files.items():
@@ -80,8 +82,16 @@ def write_files_atomic(files: Mapping[Path, bytes]) -> None:
         for tmp, _ in staged:
             tmp.unlink(missing_ok=True)
         raise
-    for tmp, final in staged:
-        os.replace(tmp, final)
+    try:
+        for tmp, final in staged:
+            os.replace(tmp, final)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+    written = {final for _, final in staged}
+    for path in stale:
+        if Path(path) not in written:
+            Path(path).unlink(missing_ok=True)
     for directory in {final.parent for _, final in staged}:
         _sync_directory(directory)
 

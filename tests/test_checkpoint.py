@@ -1,6 +1,7 @@
 """Checkpoints: a resumed run ends bitwise where the uninterrupted run ends."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -309,15 +310,22 @@ def test_a_killed_shared_growth_task_resumes_its_path_bitwise(tmp_path):
     specs = expand_grid(load_config(cfg))
     out = tmp_path / "out"
     cp = path_checkpoint_path(out, specs[0].path_spec().run_id)
-    proc = _start(cfg)
-    _wait_for(cp, proc)
+    cmd = _run_cmd(cfg, 1)
+    cmd[-1] = "0.2s"  # the first restart point long before the first branch ends
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    t0 = time.monotonic()
+    while not cp.exists():
+        assert proc.poll() is None, proc.stdout.read()
+        assert time.monotonic() - t0 < 120, "no path checkpoint appeared"
+        time.sleep(0.02)
     proc.kill()
     proc.communicate(timeout=60)
     assert cp.exists() and not list((out / "runs").glob("*.h5"))
     proc = _start(cfg)
     text = proc.communicate(timeout=600)[0]
     assert proc.returncode == 0 and "2 complete" in text, text
-    assert "resuming its growth" in text, text
+    resumed = re.search(r"resumed its growth at step (\d+)", text)
+    assert resumed and int(resumed[1]) > 0, text
     assert not cp.exists()  # every branch written: the path's restart point is gone
     for spec in specs:
         ref = run_scene(spec)  # its own path, grown uninterrupted

@@ -68,7 +68,8 @@ def test_gsd_final_frame_reads_back(run_file, tmp_path):
     pos = run["final/positions"]
     assert np.allclose(f.particles.position[:, :2], pos - box / 2, rtol=0, atol=box * single)
     assert (f.particles.position[:, 2] == 0).all()
-    assert np.all(np.abs(f.particles.position) <= box / 2)
+    half = np.float32(box / 2)  # HOOMD's box is half-open, also in single precision
+    assert np.all(f.particles.position[:, :2] >= -half) and np.all(f.particles.position < half)
     assert np.allclose(f.particles.velocity[:, :2], run["final/velocities"], atol=1e-30)
     assert np.allclose(f.particles.diameter, run["final/diameters"], rtol=single)
     assert np.allclose(f.particles.mass, run["final/diameters"] ** 2, rtol=single)
@@ -142,6 +143,25 @@ def test_initial_frame(run_file, tmp_path):
     box = run["attrs"]["box_length"]
     wrapped = np.mod(run["initial/positions"], box)
     assert np.allclose(f.particles.position[:, :2], wrapped - box / 2, atol=box * 1.2e-7)
+
+
+def test_a_shared_growth_branch_starts_from_its_path_placement(tmp_path):
+    """A branch's t = 0 frame is its path's placement scaled into the branch's box: the disks
+    scale too, so it is overlap-free at f^2 phi_end, not at f^2 phi."""
+    from jamsweep.analysis.export import read_frame
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.runner import execute_task, tasks
+
+    cfg = parse_config(
+        {"protocol": "shared-growth", "system": {"n_particles": 64}, "grid": {"phi": [0.8, 0.86]}}
+    )
+    (task,) = tasks(expand_grid(cfg))
+    assert {r["status"] for r in execute_task(task, tmp_path)} == {"complete"}
+    low = task[0]
+    frame = read_frame(run_path(tmp_path, low.run_id), "initial")
+    assert np.isclose(frame.phi, low.initial_fraction**2 * low.shared_phi_end, rtol=1e-12)
+    assert len(frame.bonds) == 0  # random sequential placement: no overlap
 
 
 @pytest.mark.parametrize(

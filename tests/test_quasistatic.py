@@ -271,6 +271,8 @@ def test_a_quasistatic_state_exports_each_frame_in_its_own_box(campaign, tmp_pat
         ("snapshot", "jamming_point"): (None, a["phi_j_hi"]),
         ("snapshot", "growth_end"): (a["start_box_length"], a["start_phi"]),
     }
+    f2_start_hi = read_run(path)["attrs"]["initial_fraction"] ** 2 * 0.9  # start_hi default
+    expected[("initial", None)] = (a["start_box_length"], f2_start_hi)
     for (frame, snapshot), (box, phi) in expected.items():
         atoms = ase.io.read(export(path, tmp_path / "f.xyz", "extxyz", frame, snapshot))
         assert np.isclose(atoms.info["phi"], phi, rtol=1e-9), (frame, snapshot)

@@ -61,6 +61,9 @@ def test_allow_mixed_reduces_everything_and_says_so(mixed, tmp_path):
 @pytest.mark.parametrize("how", ["config", "where"])
 def test_a_config_or_a_filter_reduces_only_its_runs(mixed, how):
     hybrid, damped, out = mixed
+    stale = out / "tables" / "collapse.csv"  # as a quasistatic selection would have left
+    stale.parent.mkdir(exist_ok=True)
+    stale.write_text("delta_phi\n")
     if how == "config":
         done = _cli("reduce", "--config", damped)  # the directory is the config's output
         reason = f"2 runs not in {damped}"
@@ -73,6 +76,7 @@ def test_a_config_or_a_filter_reduces_only_its_runs(mixed, how):
     assert len(runs) == 2 and set(runs["relax_method"]) == {"damped"}
     assert fits["counts"]["left_out"] == 2 and fits["selection"]["left_out"] == [reason]
     assert fits["warnings"] == []
+    assert not stale.exists()  # no table of an earlier reduction is left beside these
 
 
 @pytest.mark.parametrize(

@@ -235,6 +235,20 @@ def test_a_stopped_path_resumes_from_its_checkpoint_bitwise(tmp_path):
         np.testing.assert_array_equal(again.initial, reference.initial)
 
 
+def test_a_path_checkpoint_goes_once_every_branch_is_written(tmp_path):
+    """Also when the path was never rebuilt (its last branch resumed from its own checkpoint)."""
+    from jamsweep.sim.checkpoint import path_checkpoint_path
+
+    cfg = shared_campaign(tmp_path, seeds=(1,))
+    run_cli(cfg, "-j", "1")
+    (task,) = runner.tasks(expand_grid(load_config(cfg)))
+    left = path_checkpoint_path(tmp_path / "sg", task[0].path_spec().run_id)
+    left.parent.mkdir(exist_ok=True)
+    left.write_bytes(b"a restart point no run will ask for")
+    rows = runner.execute_task(task, tmp_path / "sg")
+    assert {r["status"] for r in rows} == {"complete"} and not left.exists()
+
+
 def test_shards_keep_a_shared_path_whole_and_count_its_growth_once(tmp_path):
     specs = expand_grid(load_config(shared_campaign(tmp_path, seeds=(1, 2, 3))))
     parts = [runner.shard(specs, k, 2) for k in range(2)]

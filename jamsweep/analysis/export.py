@@ -11,6 +11,7 @@ centred box [-L/2, L/2) that HOOMD and OVITO use.
 from __future__ import annotations
 
 import io
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from jamsweep.campaign.store import StoreError, read_run
 from jamsweep.files import atomic_path, write_bytes_atomic
 from jamsweep.sim.kernel.integrate import growth_scale
 from jamsweep.sim.observables import find_contacts
+from jamsweep.sim.units import box_length
 
 FORMATS = {"gsd": ".gsd", "extxyz": ".xyz"}
 TYPES = ("L", "S")  # typeid 0: large (sigma = 1), 1: small (sigma = 1/rho)
@@ -64,7 +66,7 @@ def read_frame(path: Path, frame: str = "final", snapshot: str | None = None) ->
     if frame == "initial":
         name, group = "initial", "initial"
         time, step = 0.0, 0
-        diameters = run["initial/diameters"]
+        diameters = run["initial/diameters"] * _placement_scale(a)
         velocities = np.zeros_like(run["initial/positions"])  # every run starts at rest
     elif a["status"] != "complete":
         raise ExportError(
@@ -123,6 +125,19 @@ def read_frame(path: Path, frame: str = "final", snapshot: str | None = None) ->
     )
 
 
+def _placement_scale(a: dict) -> float:
+    """Initial positions off a growth path to phi_end are the path's placement scaled into the
+    run's (or, for a quasistatic state, the start's) box by L / L(phi_end); the disks' sigma(0)
+    scale with them, so the frame is the placement itself, overlap-free, at f^2 phi_end."""
+    if a.get("protocol") == "shared-growth":
+        box, phi_end = a["box_length"], a["shared_phi_end"]
+    elif a.get("protocol") == "quasistatic":
+        box, phi_end = a["start_box_length"], json.loads(a["spec_json"])["quasistatic"]["start_hi"]
+    else:
+        return 1.0
+    return float(box / box_length(int(a["n_particles"]), float(phi_end), float(a["rho"])))
+
+
 def _box_length(run: dict, group: str) -> float:
     """A quasistatic state's start packing and its path (growth_end, initial) live in the start
     box, its jamming point in its own; every other frame in the run's box."""
@@ -165,7 +180,10 @@ def write_gsd(frame: Frame, out: Path) -> None:
     f.particles.N = n
     f.particles.types = list(TYPES)
     f.particles.typeid = frame.typeid
-    f.particles.position = _in_3d(frame.positions - frame.box_length / 2)
+    half = np.float32(frame.box_length / 2)
+    centred = _in_3d(frame.positions - frame.box_length / 2).astype(np.float32)
+    centred[:, :2] = np.minimum(centred[:, :2], np.nextafter(half, np.float32(0)))  # [-L/2, L/2)
+    f.particles.position = centred
     f.particles.velocity = _in_3d(frame.velocities)
     f.particles.diameter = frame.diameters
     f.particles.mass = frame.masses

@@ -78,7 +78,8 @@ def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
         fig.savefig(png, format="png", dpi=120, bbox_inches="tight")
         plt.close(fig)
         images[out_dir / f"{name}.png"] = png.getvalue()
-    write_files_atomic(images)  # a killed or failed reduce leaves the previous figures whole
+    # a failed write keeps the previous figures; none is left from an earlier selection
+    write_files_atomic(images, stale=out_dir.glob("*.png"))
     return list(images)
 
 

@@ -346,7 +346,8 @@ def _clean(obj):
 
 
 def write_tables(directory: Path, red: Reduced) -> Path:
-    """All tables of a reduction, replaced together: a failed write keeps the previous set."""
+    """All tables of a reduction, replaced together (a failed write keeps the previous set),
+    and none left from an earlier one."""
     out = Path(directory) / TABLES
     parquet = io.BytesIO()
     red.runs.to_parquet(parquet, index=False)
@@ -354,5 +355,7 @@ def write_tables(directory: Path, red: Reduced) -> Path:
     files = {out / f"{name}.csv": table.to_csv(index=False).encode() for name, table in csv.items()}
     files[out / "runs.parquet"] = parquet.getvalue()
     files[out / "fits.json"] = json.dumps(_clean(red.fits), indent=1).encode()
-    write_files_atomic(files)
+    # tables an earlier reduction wrote and this one has not (e.g. collapse.csv) would mislead
+    stale = [p for p in out.glob("*") if p.suffix in (".csv", ".parquet", ".json")]
+    write_files_atomic(files, stale)
     return out

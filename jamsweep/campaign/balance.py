@@ -33,33 +33,45 @@ def balanced_bins(weights: list[int], count: int) -> list[list[int]]:
 
 
 def _improve(bins: list[list[int]], loads: np.ndarray, w: np.ndarray) -> bool:
-    """One move or swap between the heaviest and the lightest bin; False if none helps."""
+    """One move or swap between the heaviest and the lightest bin; False if none helps.
+
+    Shifting d of weight from the heavy bin (load h) to the light one (l) leaves the heavier of
+    the two at max(h - d, l + d) = (h + l)/2 + |d - (h - l)/2|, so for each task of the heavy
+    bin the best partner is the light bin's task whose weight is nearest w_a - (h - l)/2: a
+    sorted search, O(n log n) in memory O(n), not all pairs."""
     hi, lo = int(np.argmax(loads)), int(np.argmin(loads))
-    gap = loads[hi] - loads[lo]
+    h, l = loads[hi], loads[lo]
+    gap = h - l
     if gap <= 0:
         return False
-    a, b = np.asarray(bins[hi]), np.asarray(bins[lo])
-    # shift d of weight from hi to lo; 0 < d < gap lowers both the pair's max and the squares
-    moves = np.concatenate([w[a], (w[a][:, None] - w[b][None, :]).ravel()]) if len(b) else w[a]
-    useful = (moves > 0) & (moves < gap)
-    if not useful.any():
-        return False
-    after = np.where(
-        useful, np.maximum(loads[hi] - moves, loads[lo] + moves), np.iinfo(np.int64).max
-    )
+    a, b = np.asarray(bins[hi]), np.asarray(bins[lo], dtype=np.int64)
+    never = np.iinfo(np.int64).max
+
+    def value(d):  # the pair's new max; only 0 < d < gap lowers it (and the sum of squares)
+        return np.where((d > 0) & (d < gap), np.maximum(h - d, l + d), never)
+
+    wa = w[a]
+    options, partners = [value(wa)], [np.full(len(a), -1)]  # moves of one task
+    if len(b):
+        order = np.argsort(w[b], kind="stable")
+        wb = w[b][order]
+        k = np.searchsorted(wb, wa - gap / 2)
+        near = np.stack([np.clip(k - 1, 0, len(b) - 1), np.clip(k, 0, len(b) - 1)])
+        swap = value(wa[None, :] - wb[near])
+        pick = np.argmin(swap, axis=0)
+        columns = np.arange(len(a))
+        options.append(swap[pick, columns])
+        partners.append(b[order[near[pick, columns]]])
+    after, partner = np.concatenate(options), np.concatenate(partners)
     best = int(np.argmin(after))
-    if after[best] >= loads[hi]:
+    if after[best] >= h:
         return False
-    if best < len(a):
-        give, take = int(a[best]), None
-    else:
-        pa, pb = divmod(best - len(a), len(b))
-        give, take = int(a[pa]), int(b[pb])
+    give, take = int(a[best % len(a)]), int(partner[best])
     bins[hi].remove(give)
     bins[lo].append(give)
     loads[hi] -= w[give]
     loads[lo] += w[give]
-    if take is not None:
+    if take >= 0:
         bins[lo].remove(take)
         bins[hi].append(take)
         loads[lo] -= w[take]

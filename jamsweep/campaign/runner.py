@@ -183,38 +183,42 @@ def execute_task(
 
     if task[0].delta_phi is not None:
         return execute_chain(task, directory, config_yaml, deadline, force, echo)
+    from jamsweep.sim.checkpoint import Checkpointer, path_checkpoint_path
+
     paths: dict = {}  # this task's growth path, built on first use
     rows = []
 
-    def path_checkpointer(key: str):
-        return _path_checkpointer(Path(directory), key, checkpoint_every, deadline, force, echo)
+    def path_checkpointer(key: str) -> Checkpointer:
+        where = path_checkpoint_path(directory, key)
+        remove_stale_temporaries(where.parent, where.name)  # left by a killed writer
+        cp = Checkpointer(where, checkpoint_every, deadline)
+        if force:
+            cp.remove()
+        return cp
 
     for k, spec in enumerate(task, 1):
         text = config_yaml if isinstance(config_yaml, str) else config_yaml[spec.run_id]
         start = None if spec.shared_phi_end is None else lazy_start(spec, paths, path_checkpointer)
+        new_paths = not paths
         rows.append(execute(spec, directory, text, checkpoint_every, deadline, force, start))
+        if echo and new_paths and paths:  # the path was built for this run: say how
+            for key, path in paths.items():
+                how = (
+                    "grown from placement"
+                    if path.resumed_at is None
+                    else (f"resumed its growth at step {path.resumed_at}")
+                )
+                print(f"path {key}: {how}", file=sys.stderr, flush=True)
         if echo:
             print(
                 f"[{k}/{len(task)} of its path] {run_line(rows[-1])}", file=sys.stderr, flush=True
             )
     if all(r["status"] in ("complete", "failed") for r in rows):
-        for path in paths.values():  # every branch is written: the path is not needed again
-            path.checkpointer.remove()
+        # every branch is written: the path is not needed again (also when it was not built:
+        # branches resumed from their own checkpoints never ask for it)
+        for key in {s.path_spec().run_id for s in task if s.shared_phi_end is not None}:
+            path_checkpoint_path(directory, key).unlink(missing_ok=True)
     return rows
-
-
-def _path_checkpointer(directory, key, every, deadline, force, echo):
-    """The restart points of shared growth path `key` (SharedPath), removed with --force."""
-    from jamsweep.sim.checkpoint import Checkpointer, path_checkpoint_path
-
-    where = path_checkpoint_path(directory, key)
-    remove_stale_temporaries(where.parent, where.name)  # left by a killed writer
-    cp = Checkpointer(where, every, deadline)
-    if force:
-        cp.remove()
-    elif echo and where.exists():
-        print(f"path {key}: resuming its growth from {where}", file=sys.stderr, flush=True)
-    return cp
 
 
 def execute_chain(

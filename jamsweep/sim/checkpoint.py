@@ -57,7 +57,7 @@ class Checkpointer:
     def __init__(self, path: Path, every: float = 600.0, deadline: float | None = None):
         self.path = Path(path)
         self.every = every
-        self.deadline = deadline  # time.monotonic() value at which to checkpoint and stop
+        self.deadline = deadline  # time.time() value at which to checkpoint and stop
         self.last = time.monotonic()
         self.stop_requested = False
         self.written = 0

@@ -23,9 +23,11 @@ def sources_hash() -> str:
     """SHA-256 over the names and bytes of this package's .py files, read now."""
     digest = hashlib.sha256()
     for name in sorted(os.listdir(KERNEL_DIR)):
-        if name.endswith(".py"):
+        path = os.path.join(KERNEL_DIR, name)
+        # the modules only: not an editor's lock or backup (.#contact.py, a dangling link)
+        if name.endswith(".py") and not name.startswith(".") and os.path.isfile(path):
             digest.update(name.encode() + b"\0")
-            with open(os.path.join(KERNEL_DIR, name), "rb") as fh:
+            with open(path, "rb") as fh:
                 digest.update(fh.read() + b"\0")
     return digest.hexdigest()
 
