@@ -503,7 +503,9 @@ def test_a_chain_that_cannot_start_fails_every_state_once(tmp_path, monkeypatch)
     specs = expand_grid(load_config(cfg))
     calls = []
     real = chain.find_origin
-    monkeypatch.setattr(chain, "find_origin", lambda spec: calls.append(spec) or real(spec))
+    monkeypatch.setattr(
+        chain, "find_origin", lambda spec, *stop: calls.append(spec) or real(spec, *stop)
+    )
     rows = runner.execute_task(specs, tmp_path / "qs")
     assert len(calls) == 1
     assert {r["status"] for r in rows} == {"failed"}
