@@ -216,19 +216,13 @@ def origin_path(directory: Path, chain_key: str) -> Path:
 
 
 def save_origin(path: Path, origin: Origin, chain_key: str) -> None:
-    """Write an Origin (start packing and jamming point) as found, atomically."""
-    meta = dict(
+    """Write an Origin (start packing and jamming point) as found, atomically, in a state
+    file's terms (origin_from_file reads it back)."""
+    meta = origin.attrs() | dict(
         format=ORIGIN_FORMAT,
         jamsweep_version=__version__,
         chain_key=chain_key,
-        phi_j=origin.phi_j,
-        phi_lo=origin.phi_lo,
-        phi_hi=origin.phi_hi,
-        trials=origin.trials,
-        start_growth_steps=origin.start_growth_steps,
-        seconds=origin.seconds,
-        start_L=origin.start.L,
-        jamming_point_L=origin.jamming_point.L,
+        jamming_point_box_length=origin.jamming_point.L,
     )
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez(
@@ -258,17 +252,15 @@ def load_origin(path: Path, chain_key: str) -> Origin | None:
         chain_key,
     ):
         return None
-    d = arrays["diameters"]
-    return Origin(
-        phi_j=meta["phi_j"],
-        phi_lo=meta["phi_lo"],
-        phi_hi=meta["phi_hi"],
-        trials=meta["trials"],
-        jamming_point=qs.Packing(arrays["jamming_point"], d, meta["jamming_point_L"]),
-        start=qs.Packing(arrays["start"], d, meta["start_L"]),
-        start_initial=arrays["start_initial"],
-        start_growth_steps=meta["start_growth_steps"],
-        seconds=meta["seconds"],
+    return origin_from_file(
+        {
+            "attrs": meta,
+            "final/diameters": arrays["diameters"],
+            "snapshots/jamming_point/positions": arrays["jamming_point"],
+            "snapshots/jamming_point@attrs": {"box_length": meta["jamming_point_box_length"]},
+            "snapshots/growth_end/positions": arrays["start"],
+            "initial/positions": arrays["start_initial"],
+        }
     )
 
 
