@@ -17,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 from jamsweep.analysis import fit
+from jamsweep.campaign.config import Config
 from jamsweep.campaign.store import TABLE_ATTRS, StoreError
 
 # the run-table columns --where may test
@@ -39,11 +40,11 @@ class Selection:
     allow_mixed: bool = False
 
     @classmethod
-    def from_config(cls, path: Path, **kwargs) -> Selection:
-        from jamsweep.campaign.config import load_config
+    def from_config(cls, config: Config, path: Path, **kwargs) -> Selection:
+        """The runs of campaign `config` (loaded from `path`, which names it in messages)."""
         from jamsweep.campaign.grid import expand_grid
 
-        ids = frozenset(s.run_id for s in expand_grid(load_config(path)))
+        ids = frozenset(s.run_id for s in expand_grid(config))
         return cls(run_ids=ids, config=str(path), **kwargs)
 
     def reason_left_out(self, row: dict) -> str | None:

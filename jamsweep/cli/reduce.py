@@ -56,8 +56,9 @@ def reduce(
     from jamsweep.analysis import reduce as red_mod
     from jamsweep.analysis.selection import Selection, SelectionError, parse_where
     from jamsweep.analysis.summary import summary
-    from jamsweep.campaign.config import ConfigError, Observables
+    from jamsweep.campaign.config import Observables
     from jamsweep.campaign.store import StoreError
+    from jamsweep.cli.common import load_or_exit
     from jamsweep.sim.observables import GxiBinning
 
     binning = None
@@ -84,20 +85,18 @@ def reduce(
 
     try:
         filters = parse_where(where or [])
-        if config is not None:
-            selection = Selection.from_config(config, where=filters, allow_mixed=allow_mixed)
-        else:
-            selection = Selection(where=filters, allow_mixed=allow_mixed)
-    except (SelectionError, ConfigError) as err:
+    except SelectionError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
-    if directory is None:
-        if config is None:
-            typer.echo("error: give the campaign directory, or --config CONFIG", err=True)
-            raise typer.Exit(2)
-        from jamsweep.cli.common import load_or_exit
-
-        directory = load_or_exit(config).output
+    if config is not None:
+        cfg = load_or_exit(config)  # read once: the selection and the default directory
+        selection = Selection.from_config(cfg, config, where=filters, allow_mixed=allow_mixed)
+        directory = cfg.output if directory is None else directory
+    elif directory is None:
+        typer.echo("error: give the campaign directory, or --config CONFIG", err=True)
+        raise typer.Exit(2)
+    else:
+        selection = Selection(where=filters, allow_mixed=allow_mixed)
 
     def progress(items, total, what):
         return track(items, total=total, description=what, transient=True) if total > 50 else items
