@@ -130,6 +130,41 @@ def test_bisect_command(tmp_path):
     assert bad.exit_code == 2
 
 
+def test_a_killed_bisection_redoes_only_the_samples_it_had_not_finished(tmp_path):
+    """Each sample is kept as soon as it is found: with one sample's file gone (killed before
+    it finished) and no tables, a re-run redoes that sample alone and gives the same tables;
+    another resolution reuses nothing."""
+    cfg = {
+        "name": "bis",
+        "output": str(tmp_path / "out"),
+        "system": {"n_particles": 64},
+        "grid": {"rho": [1.4], "phi": [0.78, 0.9], "seeds": [1, 2]},
+        "relax": RELAX,
+    }
+    path, out = tmp_path / "bis.yaml", tmp_path / "out"
+    path.write_text(yaml.safe_dump(cfg))
+    bisect = ["bisect", str(path), "--resolution", "0.005", "-j", "1"]
+    assert CliRunner().invoke(app, bisect).exit_code == 0
+    def tables():  # what the bisection found: all but the wall times
+        return {n: pd.read_csv(out / n).drop(columns="wall_seconds").to_csv() for n in names}
+
+    names = ("bisect.csv", "bisect-evaluations.csv")
+    first = tables()
+    kept = sorted((out / "bisect-samples").glob("*.json"))
+    assert [k.name.split("-")[3] for k in kept] == ["1", "2"]
+    kept_one = kept[0].read_text()
+    kept[1].unlink()
+    for name in names:
+        (out / name).unlink()
+    again = CliRunner().invoke(app, bisect)
+    assert again.exit_code == 0 and "1 samples found before" in again.output
+    assert tables() == first
+    assert kept[0].read_text() == kept_one and kept[1].exists()
+    other = CliRunner().invoke(app, bisect[:3] + ["0.01", "-j", "1"])
+    assert other.exit_code == 0 and "found before" not in other.output
+    assert len(list((out / "bisect-samples").glob("*.json"))) == 4
+
+
 # -- protocol: shared-growth campaigns ---------------------------------------------------------
 
 PHIS = [0.80, 0.84, 0.88]

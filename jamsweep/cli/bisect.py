@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from pathlib import Path
 from typing import Annotated
@@ -30,12 +32,12 @@ def bisect(
 
     Each sample (rho, seed) grows once; runs branch off its growth at trial phi and relax with
     the config's settings until the jammed/unjammed bracket is narrower than --resolution.
-    Writes OUTPUT/bisect.csv and OUTPUT/bisect-evaluations.csv."""
+    Writes OUTPUT/bisect.csv and OUTPUT/bisect-evaluations.csv. Each sample's result is also
+    kept in OUTPUT/bisect-samples/ as soon as it is found, so a killed bisection, run again,
+    redoes only the samples it had not finished."""
     import numpy as np
     import pandas as pd
     from joblib import Parallel, delayed
-
-    from jamsweep.sim import shared
 
     cfg = load_or_exit(config)
     phis = cfg.grid.phi_values()
@@ -47,30 +49,30 @@ def bisect(
     samples = {(s.rho, s.seed): s for s in expand_grid(cfg)}
     os.environ["NUMBA_NUM_THREADS"] = "1"
     warm_numba_cache()
-    n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(samples))
+    n_jobs = jobs if jobs > 0 else (os.cpu_count() or 1)
     typer.echo(f"{cfg.name}: bisecting {len(samples)} samples in [{lo}, {hi}] to {resolution:g}")
-    found = Parallel(n_jobs=n_jobs)(
-        delayed(shared.bisect)(s, lo, hi, resolution, phi_end) for s in samples.values()
-    )
-    rows = [
-        dict(
-            rho=b.rho,
-            seed=b.seed,
-            n_particles=b.n_particles,
-            phi_c=b.phi_c,
-            phi_lo=b.phi_lo,
-            phi_hi=b.phi_hi,
-            stderr=b.stderr,
-            evaluations=len(b.evaluations),
-            wall_seconds=b.wall_seconds,
-            note=b.note,
-        )
-        for b in found
-    ]
-    table = pd.DataFrame(rows).sort_values(["rho", "seed"])
-    evals = pd.DataFrame([dict(rho=b.rho, seed=b.seed, **e) for b in found for e in b.evaluations])
     out = Path(cfg.output)
-    out.mkdir(parents=True, exist_ok=True)
+    kept = out / "bisect-samples"
+    files = {k: kept / sample_file_name(s, lo, hi, resolution, phi_end) for k, s in samples.items()}
+    found = {k: json.loads(f.read_text()) for k, f in files.items() if f.exists()}
+    if found:
+        typer.echo(f"  {len(found)} samples found before, in {kept}: kept")
+    pending = [k for k in samples if k not in found]
+    kept.mkdir(parents=True, exist_ok=True)
+    n_jobs = max(1, min(n_jobs, len(pending)))
+    for k, row in zip(
+        pending,
+        Parallel(n_jobs=n_jobs)(
+            delayed(bisect_and_keep)(samples[k], lo, hi, resolution, phi_end, files[k])
+            for k in pending
+        ),
+    ):
+        found[k] = row
+    rows = [{c: v for c, v in found[k].items() if c != "evaluations_table"} for k in samples]
+    table = pd.DataFrame(rows).sort_values(["rho", "seed"])
+    evals = pd.DataFrame(
+        [dict(rho=k[0], seed=k[1], **e) for k in samples for e in found[k]["evaluations_table"]]
+    )
     write_text_atomic(out / "bisect.csv", table.to_csv(index=False))
     write_text_atomic(out / "bisect-evaluations.csv", evals.to_csv(index=False))
     typer.echo(f"{'rho':>5} {'seed':>5} {'phi_c':>10} {'+-':>8} {'evals':>5} {'wall s':>7}  note")
@@ -85,3 +87,37 @@ def bisect(
             f"rho = {rho:g}: phi_c = {g['phi_c'].mean():.5f} +- {sem:.5f} ({len(g)} samples)"
         )
     typer.echo(f"-> {out / 'bisect.csv'}")
+
+
+def sample_file_name(sample, lo: float, hi: float, resolution: float, phi_end: float | None) -> str:
+    """Where one sample's bisection is kept: named by everything that decides it (the sample's
+    parameters without its grid phi, the bracket, the resolution, the path's end, the results
+    version), so a changed setting never reuses it."""
+    from jamsweep._version import RESULTS_VERSION
+
+    ident = {k: v for k, v in sample.identity().items() if k != "phi"}
+    key = [ident, lo, hi, resolution, phi_end, RESULTS_VERSION]
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+    return f"rho-{sample.rho:g}-seed-{sample.seed}-{digest}.json"
+
+
+def bisect_and_keep(sample, lo, hi, resolution, phi_end, path: Path) -> dict:
+    """One sample's bisection (in a worker), written atomically to `path` as soon as found."""
+    from jamsweep.sim import shared
+
+    b = shared.bisect(sample, lo, hi, resolution, phi_end)
+    row = dict(
+        rho=b.rho,
+        seed=b.seed,
+        n_particles=b.n_particles,
+        phi_c=b.phi_c,
+        phi_lo=b.phi_lo,
+        phi_hi=b.phi_hi,
+        stderr=b.stderr,
+        evaluations=len(b.evaluations),
+        wall_seconds=b.wall_seconds,
+        note=b.note,
+        evaluations_table=b.evaluations,
+    )
+    write_text_atomic(path, json.dumps(row, indent=1))
+    return row
