@@ -100,8 +100,18 @@ def fits(pts: pd.DataFrame) -> dict:
 
 # phi_c(N) at rho = 1.4 for N -> infinity: the settings and their saved tables per N
 FINITE_SIZE = {
-    "report's settings (η_n = 1)": {256: "baseline-N256", 1024: "baseline"},  # N = 4096: to do
-    "nearly elastic (η_n = 0.01)": {256: "eta-0.01-N256", 1024: "eta-0.01", 4096: "eta-0.01-N4096"},
+    "report's settings (η_n = 1)": {
+        256: "baseline-N256",
+        1024: "baseline",
+        4096: "baseline-N4096",
+        16384: "baseline-N16384",
+    },
+    "nearly elastic (η_n = 0.01)": {
+        256: "eta-0.01-N256",
+        1024: "eta-0.01",
+        4096: "eta-0.01-N4096",
+        16384: "eta-0.01-N16384",
+    },
 }
 # phi_c(N) = phi_inf - A N^-x: x = 1 / (d nu) with nu = 0.71 in 2D [O'Hern 2003], and x = 1/2
 # (a width-like correction), as the two forms whose spread is the extrapolation's systematic error
@@ -109,35 +119,54 @@ FINITE_SIZE_EXPONENTS = (1 / (2 * 0.71), 0.5)
 FINITE_SIZE_RHO = 1.4
 
 
+def size_points(names: dict[int, str]) -> list[dict]:
+    """phi_c(N) of one setting from its saved bisections. A size bisected for one sample only
+    (N = 16384: most of an hour a sample) has no spread of its own: its error adds the sample
+    spread of the largest size with >= 3 samples, scaled as N^-1/2 (independent subsystems; the
+    1/(2 nu) = 0.70 of the width would give less)."""
+    pts = []
+    for n, name in names.items():
+        path = protocol_map.SAVED / f"{name}.csv"
+        if not path.exists():
+            continue
+        s = pd.read_csv(path)
+        s = s[s["rho"] == FINITE_SIZE_RHO].dropna(subset=["phi_c"])
+        r = reproduction.per_rho(s)
+        if len(r):
+            pts.append(
+                dict(
+                    n=n,
+                    phi_c=float(r["phi_c"].iloc[0]),
+                    stderr=float(r["stderr"].iloc[0]),
+                    samples=int(r["n_samples"].iloc[0]),
+                    spread=float(s["phi_c"].std(ddof=1)) if len(s) > 1 else math.nan,
+                    spread_from=None,
+                )
+            )
+    ref = [p for p in pts if p["samples"] >= 3]
+    for p in pts:
+        if p["samples"] == 1 and ref:
+            r = max(ref, key=lambda q: q["n"])
+            scaled = r["spread"] * math.sqrt(r["n"] / p["n"])
+            p["stderr"] = math.sqrt(p["stderr"] ** 2 + scaled**2)
+            p["spread_from"] = r["n"]
+    return pts
+
+
 def finite_size() -> list[dict]:
     """Per setting: phi_c(N) at rho = 1.4 and phi_inf for each form, with the distance to Eq. 8."""
+    eq8 = reproduction.eq8(FINITE_SIZE_RHO)
     out = []
     for label, names in FINITE_SIZE.items():
-        pts = []
-        for n, name in names.items():
-            path = protocol_map.SAVED / f"{name}.csv"
-            if not path.exists():
-                continue
-            s = pd.read_csv(path)
-            r = reproduction.per_rho(s[s["rho"] == FINITE_SIZE_RHO])
-            if len(r):
-                pts.append(
-                    (
-                        n,
-                        float(r["phi_c"].iloc[0]),
-                        float(r["stderr"].iloc[0]),
-                        int(r["n_samples"].iloc[0]),
-                    )
-                )
+        pts = size_points(names)
         d: dict = {"setting": label, "points": pts, "forms": []}
         if len(pts) >= 3:
-            n = np.array([p[0] for p in pts], float)
-            y = np.array([p[1] for p in pts])
-            e = np.array([p[2] for p in pts])
+            n = np.array([p["n"] for p in pts], float)
+            y = np.array([p["phi_c"] for p in pts])
+            e = np.array([p["stderr"] for p in pts])
             for x in FINITE_SIZE_EXPONENTS:
                 f = linear_fit(np.column_stack([np.ones_like(n), -(n**-x)]), y, e)
                 inf, inf_err = f["coef"][0], f["stderr"][0]
-                eq8 = reproduction.eq8(FINITE_SIZE_RHO)
                 d["forms"].append(
                     dict(
                         exponent=x,
@@ -160,11 +189,17 @@ def finite_size_markdown(rows: list[dict]) -> list[str]:
         "φ_c(N) = φ_∞ − A N^−x, weighted least squares over the saved bisections; x = 1/(dν) with "
         "ν = 0.71 (O'Hern et al. 2003) and x = 1/2, whose spread is the form's systematic error.",
         "",
+        *_one_sample_note(rows),
         "| setting | φ_c(N): N (samples) | x | φ_∞ | φ_∞ − Eq. 8 | χ²/dof |",
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
-        pts = ", ".join(f"{n}: {v:.4f}({round(e * 1e4):d}) ({k})" for n, v, e, k in r["points"])
+        pts = ", ".join(
+            f"{p['n']}: {p['phi_c']:.4f}({round(p['stderr'] * 1e4):d}) ({p['samples']}"
+            + ("†" if p["spread_from"] else "")
+            + ")"
+            for p in r["points"]
+        )
         if not r["forms"]:
             lines.append(f"| {r['setting']} | {pts} | — | — | — | — |")
         for f in r["forms"]:
@@ -174,6 +209,17 @@ def finite_size_markdown(rows: list[dict]) -> list[str]:
                 f"({f['gap'] / f['stderr']:+.1f}σ) | {f['chi2']:.1f}/{f['dof']} |"
             )
     return lines
+
+
+def _one_sample_note(rows: list[dict]) -> list[str]:
+    refs = sorted({p["spread_from"] for r in rows for p in r["points"] if p["spread_from"]})
+    if not refs:
+        return []
+    return [
+        "† one sample: its error adds the sample spread at the largest N with ≥ 3 samples "
+        f"(N = {', '.join(map(str, refs))}) scaled by N^−1/2.",
+        "",
+    ]
 
 
 def _pm(v: float, s: float, digits: int = 4) -> str:

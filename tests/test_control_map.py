@@ -52,6 +52,28 @@ def test_the_extrapolation_recovers_a_planted_phi_inf(control_map, tmp_path, mon
     assert form["gap"] == pytest.approx(0.848 - control_map.reproduction.eq8(1.4), abs=1e-8)
 
 
+def test_a_one_sample_size_borrows_the_scaled_spread_of_the_largest_sampled_size(
+    control_map, tmp_path, monkeypatch
+):
+    import pandas as pd
+
+    names = {256: "a-N256", 4096: "a-N4096", 16384: "a-N16384"}
+    spread4096 = None
+    for n, name in names.items():
+        k = 1 if n == 16384 else 4
+        phi = 0.847 + np.array([-3e-4, -1e-4, 1e-4, 3e-4])[:k]
+        rows = [dict(rho=1.4, seed=s, phi_c=v, stderr=4.5e-5) for s, v in enumerate(phi)]
+        pd.DataFrame(rows).to_csv(tmp_path / f"{name}.csv", index=False)
+        spread4096 = np.std(phi, ddof=1) if n == 4096 else spread4096
+    monkeypatch.setattr(control_map.protocol_map, "SAVED", tmp_path)
+    pts = {p["n"]: p for p in control_map.size_points(names)}
+    assert pts[16384]["spread_from"] == 4096 and pts[4096]["spread_from"] is None
+    assert pts[16384]["stderr"] == pytest.approx(math.hypot(4.5e-5, spread4096 * 0.5))
+    assert "(1†)" in "\n".join(
+        control_map.finite_size_markdown([dict(setting="a", points=list(pts.values()), forms=[])])
+    )
+
+
 def test_the_agitation_is_the_kinetic_energy_per_particle_by_hand():
     agitation = _load("growth_agitation")
     v = np.array([[1.0, 0.0], [0.0, 2.0]])
