@@ -15,11 +15,21 @@ Prints one row per seed and the medians. The target is phi_J <= 6 s per sample t
 N = 1024; `python benchmarks/bisection.py` measures the growth protocol's shared-path
 bisection beside it (27 s per sample to 1e-4). With --sweep-dt, only phi_J, once per FIRE max
 step given (e.g. --sweep-dt 0.02 0.035 0.06 0.1, in t_c(S-S): 2, 3.5, 6 and 10 h).
+
+    python benchmarks/jamming_point.py --origin --sizes 256 1024 4096 16384 --seeds 11 12 13
+
+With --origin, the cost of a chain's origin (start packing + phi_J to quasistatic.resolution)
+per N and seed against one independent growth run of the same sample at phi = 0.85, for each
+quasistatic.start: `bisection` (the default; only up to --bisection-max-n) and `growth` (one
+growth run at start_phi). Per row: the wall times, their ratio to the growth run, phi_J and
+the growth start's phi_J shift from the bisection start's; then per N the medians, and the
+exponent of the median origin time in N (least squares in log-log).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import resource
 import statistics
@@ -38,8 +48,14 @@ def main() -> None:
         nargs="+",
         help="instead: only phi_J, once per quasistatic.fire_dt_max (t_c(S-S)) given",
     )
+    ap.add_argument("--origin", action="store_true", help="instead: the origin against N")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1024], help="--origin: N values")
+    ap.add_argument("--bisection-max-n", type=int, default=4096, help="--origin: bisection up to")
     args = ap.parse_args()
     os.environ["NUMBA_NUM_THREADS"] = "1"
+    if args.origin:
+        origin_table(args.sizes, args.rho, args.seeds, args.bisection_max_n)
+        return
 
     import numpy as np
 
@@ -149,6 +165,84 @@ def _sweep_dt(spec, start, dts: list[float], seed: int) -> list[int]:
             flush=True,
         )
     return out
+
+
+GROWTH_RUN_PHI = 0.85
+
+
+def origin_table(sizes: list[int], rho: float, seeds: list[int], bisection_max_n: int) -> None:
+    """The --origin table (module docstring)."""
+    import numpy as np
+
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.sim import chain
+    from jamsweep.sim.run import run_scene
+
+    def spec(n: int, seed: int, start: str):
+        cfg = parse_config(
+            {
+                "protocol": "quasistatic",
+                "system": {"n_particles": n},
+                "grid": {"rho": [rho], "seeds": [seed], "delta_phi": [1e-3]},
+                "quasistatic": {"start": start},
+            }
+        )
+        return expand_grid(cfg)[0]
+
+    def timed(f):
+        t0 = time.perf_counter()
+        out = f()
+        return out, time.perf_counter() - t0
+
+    for start in ("bisection", "growth"):  # compile (or load) the kernels outside the timings
+        chain.find_origin(spec(64, 1, start))
+    print(f"rho = {rho}; growth run: one independent run at phi = {GROWTH_RUN_PHI}; one core")
+    print(
+        f"{'N':>6} {'seed':>4} {'growth s':>9} {'bisection s':>11} {'ratio':>6} "
+        f"{'growth-start s':>14} {'ratio':>6} {'phi_J bisection':>15} {'phi_J growth':>12} "
+        f"{'shift':>9}",
+        flush=True,
+    )
+    medians = {}
+    for n in sizes:
+        rows = []
+        for seed in seeds:
+            base = spec(n, seed, "bisection")
+            run = base.sample_spec().model_copy(update={"phi": GROWTH_RUN_PHI})
+            _, t_run = timed(lambda run=run: run_scene(run))
+            bis, t_bis = (None, math.nan)
+            if n <= bisection_max_n:
+                bis, t_bis = timed(lambda base=base: chain.find_origin(base))
+            grown, t_grown = timed(lambda n=n, seed=seed: chain.find_origin(spec(n, seed, "growth")))
+            shift = grown.phi_j - bis.phi_j if bis is not None else math.nan
+            rows.append((t_run, t_bis, t_grown, shift))
+            print(
+                f"{n:6d} {seed:4d} {t_run:9.2f} {t_bis:11.2f} {t_bis / t_run:6.2f} "
+                f"{t_grown:14.2f} {t_grown / t_run:6.2f} "
+                f"{bis.phi_j if bis else math.nan:15.7f} {grown.phi_j:12.7f} {shift:+9.6f}",
+                flush=True,
+            )
+        medians[n] = [statistics.median(c) for c in zip(*rows, strict=True)]
+        shifts = np.array([r[3] for r in rows])
+        ratios = [r[2] / r[0] for r in rows]
+        print(
+            f"N = {n}: median growth run {medians[n][0]:.2f} s, bisection origin "
+            f"{medians[n][1]:.2f} s, growth-start origin {medians[n][2]:.2f} s; growth start / "
+            f"growth run: median {statistics.median(ratios):.2f}; phi_J shift "
+            + (
+                f"{shifts.mean():+.5f} +- {shifts.std(ddof=1) / math.sqrt(len(shifts)):.5f} "
+                f"(mean of {len(shifts)})"
+                if len(shifts) > 1 and np.isfinite(shifts).all()
+                else "not measured"
+            ),
+            flush=True,
+        )
+    if len(sizes) > 1:
+        logn = np.log([float(n) for n in sizes])
+        for k, what in ((0, "growth run"), (2, "growth-start origin")):
+            slope = np.polyfit(logn, np.log([medians[n][k] for n in sizes]), 1)[0]
+            print(f"median {what} time ~ N^{slope:.2f} over N = {sizes[0]} ... {sizes[-1]}")
 
 
 if __name__ == "__main__":

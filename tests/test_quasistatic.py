@@ -417,6 +417,8 @@ def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
         ({"grid": {"delta_phi": {"start": 0.0, "stop": 0.1, "num": 3, "log": True}}}, "start > 0"),
         ({"quasistatic": {"start_lo": 0.9, "start_hi": 0.8}}, "start_lo"),
         ({"quasistatic": {"fire_dt_max": 0.3}}, "quasistatic.fire_dt_max"),  # past stability
+        ({"quasistatic": {"start": "growth", "start_phi": 0.91}}, "start_phi (0.91)"),
+        ({"quasistatic": {"start": "grown"}}, "quasistatic.start"),
     ],
 )
 def test_bad_quasistatic_configs_are_clear_errors(tmp_path, change, message):
@@ -538,3 +540,33 @@ def test_shards_keep_each_chain_whole(tmp_path):
     for sh in shards:
         seeds = {s.seed for s in sh}
         assert len(sh) == 6 * len(seeds)  # every state of each chain it holds
+
+
+def test_a_growth_start_is_the_growth_run_at_start_phi_and_keeps_the_default_ids(tmp_path):
+    """quasistatic.start: growth starts from one independent growth run at start_phi (bitwise
+    that run's final state), falls back to start_hi when that run is not jammed, and is part
+    of the run id; the default start's ids are those it had before the option existed."""
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.sim import chain
+
+    default = expand_grid(load_config(qs_campaign(tmp_path, n=64, seeds=(3,))))[0]
+    ident = default.identity()["quasistatic"]
+    assert "start" not in ident and "start_phi" not in ident  # ids as before the option
+    cfg = load_config(qs_campaign(tmp_path, n=64, seeds=(3,)))
+    grown = cfg.model_copy(
+        update={"quasistatic": cfg.quasistatic.model_copy(update={"start": "growth"})}
+    )
+    spec = expand_grid(grown)[0]
+    assert spec.run_id != default.run_id
+    assert "start_lo" not in spec.identity()["quasistatic"]  # never read by a growth start
+    origin = chain.find_origin(spec)
+    run = run_scene(spec.sample_spec().model_copy(update={"phi": 0.86}))
+    assert origin.start.phi == pytest.approx(0.86, rel=1e-12)
+    np.testing.assert_array_equal(origin.start.positions, run.final_positions)
+    np.testing.assert_array_equal(origin.start_initial, run.initial_positions)
+    assert origin.phi_lo < origin.phi_j < origin.phi_hi < 0.86
+    low = spec.model_copy(
+        update={"quasistatic": spec.quasistatic.model_copy(update={"start_phi": 0.70})}
+    )
+    assert chain.find_origin(low).start.phi == pytest.approx(low.quasistatic.start_hi, rel=1e-12)

@@ -131,8 +131,10 @@ def _placement_scale(a: dict) -> float:
     scale with them, so the frame is the placement itself, overlap-free, at f^2 phi_end."""
     if a.get("protocol") == "shared-growth":
         box, phi_end = a["box_length"], a["shared_phi_end"]
-    elif a.get("protocol") == "quasistatic":
-        box, phi_end = a["start_box_length"], json.loads(a["spec_json"])["quasistatic"]["start_hi"]
+    elif a.get("protocol") == "quasistatic":  # a growth start grew to its own phi
+        q = json.loads(a["spec_json"])["quasistatic"]
+        grown = q.get("start", "bisection") == "growth"
+        box, phi_end = a["start_box_length"], a["start_phi"] if grown else q["start_hi"]
     else:
         return 1.0
     return float(box / box_length(int(a["n_particles"]), float(phi_end), float(a["rho"])))

@@ -97,7 +97,7 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     a["relax_time"] = result.relax_time
     a["rebuilds"] = result.rebuilds
     a["config_yaml"] = config_yaml
-    a["spec_json"] = json.dumps(spec.model_dump(mode="json"), sort_keys=True)
+    a["spec_json"] = json.dumps(spec.stored(), sort_keys=True)
     a["identity_json"] = json.dumps(spec.identity(), sort_keys=True)  # what run_id hashes
     a["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
     a["host"] = socket.gethostname()

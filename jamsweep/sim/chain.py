@@ -2,7 +2,9 @@
 
 1. Start packing: the sample's shared growth path is bisected (jamsweep.sim.shared) between
    quasistatic.start_lo and start_hi to start_resolution; the jammed end's relaxed branch is a
-   packing made by the growth protocol just above its phi_c.
+   packing made by the growth protocol just above its phi_c. With quasistatic.start: growth,
+   it is instead one growth run at start_phi (at start_hi if that one is not jammed): about
+   nine relaxations fewer, and a phi_J that comes out higher (docs/protocol.md).
 2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point).
 3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below.
 
@@ -26,8 +28,8 @@ from jamsweep._version import RESULTS_VERSION, provenance
 from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.scene import SceneResult
-from jamsweep.sim.shared import bisect
+from jamsweep.sim.scene import Scene, SceneResult
+from jamsweep.sim.shared import bisect, jammed
 from jamsweep.sim.spec import RunSpec
 from jamsweep.sim.stops import FIRE_MAX_STEPS, FORCE_TOLERANCE, UNJAMMED
 
@@ -54,10 +56,10 @@ def chain_specs(spec: RunSpec) -> list[RunSpec]:
 
 def origin_cost(spec: RunSpec) -> int:
     """Estimated particle-steps of a chain's origin: the start bisection (a growth, then about
-    log2(bracket / resolution) + 2 branches) and the jamming point (about 10 trials of up to
-    1e5 FIRE steps)."""
+    log2(bracket / resolution) + 2 branches; a growth start: one growth and one relaxation)
+    and the jamming point (about 10 trials of up to 1e5 FIRE steps)."""
     q, sample = spec.quasistatic, spec.sample_spec()
-    branches = math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
+    branches = 1 if q.start == "growth" else math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
     branch = sample.estimated_particle_steps(growth=False)
     return int(
         sample.n_particles * sample.n_growth_steps + branches * branch + 1e6 * spec.n_particles
@@ -122,10 +124,7 @@ def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> 
     raise (sim.errors.Interrupted) to stop there: at N = 4096 the origin takes minutes."""
     t0 = time.perf_counter()
     q = spec.quasistatic
-    b = bisect(spec.sample_spec(), q.start_lo, q.start_hi, q.start_resolution, None, stop_check)
-    if b.hi_result is None or b.note:
-        raise SimulationFailure("start", f"no start packing: {b.note or 'no jammed branch'}")
-    res = b.hi_result
+    res = grown_start(spec, stop_check) if q.start == "growth" else bisected_start(spec, stop_check)
     start = qs.Packing(res.final_positions, res.diameters, res.box_length)
     decide, _ = minimisers(spec)
 
@@ -147,6 +146,30 @@ def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> 
         start_initial=res.initial_positions,
         start_growth_steps=res.steps_growth,
         seconds=time.perf_counter() - t0,
+    )
+
+
+def bisected_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneResult:
+    """The jammed end of the start bisection on the sample's shared growth path."""
+    q = spec.quasistatic
+    b = bisect(spec.sample_spec(), q.start_lo, q.start_hi, q.start_resolution, None, stop_check)
+    if b.hi_result is None or b.note:
+        raise SimulationFailure("start", f"no start packing: {b.note or 'no jammed branch'}")
+    return b.hi_result
+
+
+def grown_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneResult:
+    """One growth run of the sample at start_phi, relaxed as the config says; if it is not
+    jammed there (a small N can jam above it), the run at start_hi."""
+    q = spec.quasistatic
+    for phi in dict.fromkeys((q.start_phi, q.start_hi)):  # start_phi may equal start_hi
+        if stop_check is not None:
+            stop_check()
+        res = Scene(spec.sample_spec().model_copy(update={"phi": phi})).run()
+        if res.status == "complete" and jammed(res):
+            return res
+    raise SimulationFailure(
+        "start", f"no start packing: the growth runs at {q.start_phi} and {q.start_hi} are not jammed"
     )
 
 

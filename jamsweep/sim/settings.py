@@ -81,6 +81,14 @@ class QuasiStatic(FrozenModel):
     """protocol: quasistatic (docs/protocol.md): each sample's jamming point phi_J by affine
     decompression and FIRE minimisation, then states at phi_J + delta_phi."""
 
+    start: Literal["bisection", "growth"] = Field(
+        default="bisection",
+        description="start packing: bisected to the growth protocol's phi_c (the default), or "
+        "one growth run at start_phi (faster; phi_J comes out higher, docs/protocol.md)",
+    )
+    start_phi: float = Field(
+        default=0.86, gt=0, lt=1, description="start: growth: that run's phi (start_hi if unjammed)"
+    )
     start_lo: float = Field(default=0.80, gt=0, lt=1, description="start bracket: unjammed phi")
     start_hi: float = Field(default=0.90, gt=0, lt=1, description="start bracket: jammed phi")
     start_resolution: float = Field(
@@ -113,4 +121,6 @@ class QuasiStatic(FrozenModel):
     def _bracket(self) -> QuasiStatic:
         if not self.start_lo < self.start_hi:
             raise ValueError(f"start_lo ({self.start_lo}) must be < start_hi ({self.start_hi})")
+        if self.start == "growth" and not self.start_phi <= self.start_hi:
+            raise ValueError(f"start_phi ({self.start_phi}) must be <= start_hi ({self.start_hi})")
         return self
