@@ -214,7 +214,9 @@ def origin_table(sizes: list[int], rho: float, seeds: list[int], bisection_max_n
             bis, t_bis = (None, math.nan)
             if n <= bisection_max_n:
                 bis, t_bis = timed(lambda base=base: chain.find_origin(base))
-            grown, t_grown = timed(lambda n=n, seed=seed: chain.find_origin(spec(n, seed, "growth")))
+            grown, t_grown = timed(
+                lambda n=n, seed=seed: chain.find_origin(spec(n, seed, "growth"))
+            )
             shift = grown.phi_j - bis.phi_j if bis is not None else math.nan
             rows.append((t_run, t_bis, t_grown, shift))
             print(

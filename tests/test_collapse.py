@@ -42,3 +42,21 @@ def test_crossover_recovers_planted_branches():
     assert out["all"]["slope"] == pytest.approx(0.5, abs=0.01)
     assert out["all"]["amplitude"] == pytest.approx(1.3, rel=0.05)
     assert out["per_n"]["256"]["plateau"] == pytest.approx(2.0)
+
+
+def test_the_branches_meet_where_the_planted_plateau_meets_the_square_root():
+    """N dZ = 2 below, 1.3 (p N^2)^1/2 above: they meet at p N^2 = (2 / 1.3)^2 = 2.37, and
+    the bootstrap over samples gives a small error for a clean planted collapse."""
+    rng = np.random.default_rng(1)
+    rows = []
+    for n in (256, 1024):
+        for seed in range(6):
+            for pn2 in np.geomspace(1e-3, 1e5, 25):
+                n_dz = max(2.0, 1.3 * pn2**0.5) * np.exp(rng.normal(0, 0.02))
+                rows.append(dict(n_particles=n, seed=seed, pn2=pn2, n_dz=n_dz))
+    out = crossover(pd.DataFrame(rows))
+    a = out["all"]
+    assert a["n_samples"] == 12
+    assert a["meet_pn2"] == pytest.approx((2 / 1.3) ** 2, rel=0.1)
+    assert 0 < a["meet_log10_stderr"] < 0.05
+    assert out["per_n"]["1024"]["meet_pn2"] == pytest.approx((2 / 1.3) ** 2, rel=0.15)

@@ -570,3 +570,39 @@ def test_a_growth_start_is_the_growth_run_at_start_phi_and_keeps_the_default_ids
         update={"quasistatic": spec.quasistatic.model_copy(update={"start_phi": 0.70})}
     )
     assert chain.find_origin(low).start.phi == pytest.approx(low.quasistatic.start_hi, rel=1e-12)
+
+
+def test_n_as_a_grid_axis_gives_per_n_fits_and_the_collapse(tmp_path):
+    """grid.n_particles: one campaign spans N; each task's cost knows its N; `reduce` fits per
+    N beside the pooled fits and prints the collapse over N."""
+    import json
+
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+
+    cfg = qs_campaign(
+        tmp_path,
+        name="qsn",
+        seeds=(1, 2),
+        n=None,
+        n_particles=[64, 128],
+        delta_phi={"start": 1.0e-4, "stop": 0.1, "num": 4, "log": True},
+    )
+    import yaml
+
+    data = yaml.safe_load(cfg.read_text())
+    del data["system"]
+    cfg.write_text(yaml.safe_dump(data))
+    specs = expand_grid(load_config(cfg))
+    assert sorted({s.n_particles for s in specs}) == [64, 128] and len(specs) == 16
+    costs = {t.specs[0].n_particles: t.cost() for t in make_tasks(specs)}
+    assert costs[128] == pytest.approx(2 * costs[64], rel=0.01)  # particle-steps: linear in N
+    run_cli("run", cfg, "-j", "2")
+    printed = run_cli("reduce", tmp_path / "qsn")
+    fits = json.loads((tmp_path / "qsn" / "tables" / "fits.json").read_text())
+    assert set(fits["per_n"]) == {"64", "128"}
+    for d in fits["per_n"].values():
+        assert d["phi_c"]["1.4"]["n_samples"] == 2
+    assert set(fits["collapse"]["per_n"]) == {"64", "128"}
+    assert "per N (the fits above pool every N):" in printed
+    assert "finite-size collapse" in printed

@@ -145,13 +145,14 @@ def test_a_killed_bisection_redoes_only_the_samples_it_had_not_finished(tmp_path
     path.write_text(yaml.safe_dump(cfg))
     bisect = ["bisect", str(path), "--resolution", "0.005", "-j", "1"]
     assert CliRunner().invoke(app, bisect).exit_code == 0
+
     def tables():  # what the bisection found: all but the wall times
         return {n: pd.read_csv(out / n).drop(columns="wall_seconds").to_csv() for n in names}
 
     names = ("bisect.csv", "bisect-evaluations.csv")
     first = tables()
     kept = sorted((out / "bisect-samples").glob("*.json"))
-    assert [k.name.split("-")[3] for k in kept] == ["1", "2"]
+    assert [k.name.split("-")[5] for k in kept] == ["1", "2"]
     kept_one = kept[0].read_text()
     kept[1].unlink()
     for name in names:

@@ -36,24 +36,48 @@ def collapse_table(runs: pd.DataFrame) -> pd.DataFrame:
     return table.sort_values(["n_particles", "seed", "delta_phi"]).reset_index(drop=True)
 
 
-def crossover(table: pd.DataFrame) -> dict:
+def crossover(table: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
     """The two branches of the collapse: the slope and amplitude of log N dZ against
     log p N^2 / k_n above LARGE_PN2 (1/2 in theory), and the median N dZ below SMALL_PN2,
-    per N and over all N."""
+    per N and over all N; where they meet, p N^2 / k_n = (plateau / amplitude)^(1 / slope),
+    with a bootstrap error over samples (N, seed)."""
     out: dict = {"large_pn2": LARGE_PN2, "small_pn2": SMALL_PN2, "per_n": {}}
-
-    def branches(g: pd.DataFrame) -> dict:
-        big = g[(g["pn2"] > LARGE_PN2) & (g["n_dz"] > 0)]
-        small = g[g["pn2"] < SMALL_PN2]
-        d: dict = {"n_states": int(len(g))}
-        if len(big) >= 3 and np.ptp(np.log(big["pn2"])) > 0:
-            slope, intercept = np.polyfit(np.log(big["pn2"]), np.log(big["n_dz"]), 1)
-            d |= {"slope": float(slope), "amplitude": float(np.exp(intercept))}
-        if len(small):
-            d["plateau"] = float(small["n_dz"].median())
-        return d
-
     for n, g in table.groupby("n_particles"):
-        out["per_n"][str(int(n))] = branches(g)
-    out["all"] = branches(table)
+        out["per_n"][str(int(n))] = _with_meeting(g, n_boot, seed)
+    out["all"] = _with_meeting(table, n_boot, seed)
     return out
+
+
+def _branches(g: pd.DataFrame) -> dict:
+    big = g[(g["pn2"] > LARGE_PN2) & (g["n_dz"] > 0)]
+    small = g[g["pn2"] < SMALL_PN2]
+    d: dict = {"n_states": int(len(g)), "n_samples": int(len(g.groupby(_sample_keys(g))))}
+    if len(big) >= 3 and np.ptp(np.log(big["pn2"])) > 0:
+        slope, intercept = np.polyfit(np.log(big["pn2"]), np.log(big["n_dz"]), 1)
+        d |= {"slope": float(slope), "amplitude": float(np.exp(intercept))}
+    if len(small):
+        d["plateau"] = float(small["n_dz"].median())
+    if {"slope", "plateau"} <= set(d) and d["slope"] > 0:
+        d["meet_pn2"] = float((d["plateau"] / d["amplitude"]) ** (1.0 / d["slope"]))
+    return d
+
+
+def _with_meeting(g: pd.DataFrame, n_boot: int, seed: int) -> dict:
+    d = _branches(g)
+    if "meet_pn2" not in d:
+        return d
+    groups = [s for _, s in g.groupby(_sample_keys(g))]
+    rng = np.random.default_rng(seed)
+    meets = []
+    for _ in range(n_boot):
+        pick = rng.integers(0, len(groups), len(groups))
+        meets.append(_branches(pd.concat([groups[k] for k in pick])).get("meet_pn2", np.nan))
+    logs = np.log(np.asarray(meets, float))
+    logs = logs[np.isfinite(logs)]
+    if len(logs) > 1:  # the error of log p N^2: the meeting point is a factor, not a shift
+        d["meet_log10_stderr"] = float(np.std(logs, ddof=1) / np.log(10))
+    return d
+
+
+def _sample_keys(g: pd.DataFrame) -> list[str]:
+    return [c for c in ("n_particles", "seed") if c in g]

@@ -216,6 +216,8 @@ def reduce(
         "mechanics": mechanics.fits(runs, states),
     }
     fits["relations"] = relations.relations(fits)
+    if runs["n_particles"].nunique() > 1:  # N is an axis: the pooled fits, and these per N
+        fits["per_n"] = per_n_fits(samples, matched)
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
     if fits["mechanics"]["n_with"]:
         tables["mechanics_collapse"] = mechanics.collapse_table(runs)
@@ -224,6 +226,22 @@ def reduce(
         tables["collapse"] = collapse.collapse_table(runs)
         fits["collapse"] = collapse.crossover(tables["collapse"])
     return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables, left_out)
+
+
+def per_n_fits(samples: pd.DataFrame, matched: pd.DataFrame) -> dict:
+    """Per N (a campaign with N as a grid axis): phi_c (or phi_J) per rho and the power laws
+    over that N's runs in the window, as the pooled fits make them."""
+    out = {}
+    for n, g in samples.groupby("n_particles"):
+        rows = matched[matched["n_particles"] == n]
+        out[str(int(n))] = {
+            "phi_c": {
+                f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
+                for r in fit.phi_c_per_rho(g).itertuples()
+            },
+            **(fit.power_laws(rows) if len(rows) else {"exponents": {}, "n_runs": 0}),
+        }
+    return out
 
 
 def _matched_g_plus(runs: pd.DataFrame) -> pd.DataFrame:

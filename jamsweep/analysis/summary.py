@@ -183,10 +183,80 @@ def summary(fits: dict) -> str:
         out += ["", "critical amplitudes per ρ (report: smallest near ρ = 1.8):"]
         out += _table(header, rows)
     out += relation_lines(fits.get("relations", []))
+    out += per_n_lines(fits.get("per_n", {}))
+    out += collapse_lines(fits.get("collapse", {}))
     out += window_lines(fits)
     out += correction_lines(fits.get("corrections", {}))
     out += mechanics_lines(fits.get("mechanics", {}))
     return "\n".join(out)
+
+
+def per_n_lines(per_n: dict) -> list[str]:
+    """N as an axis: phi_c per rho and the exponents by the window rule, per N."""
+    if not per_n:
+        return []
+    rhos = sorted({r for d in per_n.values() for r in d["phi_c"]}, key=float)
+    keys = list(dict.fromkeys(k for d in per_n.values() for k in d.get("exponents", {})))
+    rows = []
+    for n, d in sorted(per_n.items(), key=lambda kv: int(kv[0])):
+        phi = [d["phi_c"].get(r) for r in rhos]
+        e = d.get("exponents", {})
+        rows.append(
+            [n, str(max((c["n_samples"] for c in phi if c), default=0)), str(d.get("n_runs", 0))]
+            + [_pm(c["value"], c["stderr"], 4) if c else "—" for c in phi]
+            + [_pm(e[k]["value"], e[k]["stderr"]) if k in e else "—" for k in keys]
+        )
+    header = ["N", "samples", "in window"] + [f"φ_c(ρ = {r})" for r in rhos]
+    header += [EXPONENT_NAMES.get(k, k) for k in keys]
+    return ["", "per N (the fits above pool every N):"] + _table(header, rows)
+
+
+def collapse_lines(c: dict) -> list[str]:
+    """The finite-size collapse N dZ against p N^2 / k_n (analysis.collapse.crossover)."""
+    if not c.get("per_n"):
+        return []
+
+    def cell(d: dict, key: str, fmt: str) -> str:
+        return format(d[key], fmt) if key in d else "—"
+
+    def meet(d: dict) -> str:
+        if "meet_pn2" not in d:
+            return "—"
+        err = d.get("meet_log10_stderr")
+        return f"{d['meet_pn2']:.3g}" + (f" (×/÷ {10**err:.2f})" if err is not None else "")
+
+    rows = [
+        [
+            n,
+            str(d["n_states"]),
+            str(d.get("n_samples", "")),
+            cell(d, "slope", ".3f"),
+            cell(d, "amplitude", ".3g"),
+            cell(d, "plateau", ".2f"),
+            meet(d),
+        ]
+        for n, d in sorted(c["per_n"].items(), key=lambda kv: int(kv[0]))
+    ]
+    a = c["all"]
+    rows.append(
+        [
+            "all",
+            str(a["n_states"]),
+            str(a.get("n_samples", "")),
+            cell(a, "slope", ".3f"),
+            cell(a, "amplitude", ".3g"),
+            cell(a, "plateau", ".2f"),
+            meet(a),
+        ]
+    )
+    return [
+        "",
+        f"finite-size collapse, N dZ against p N²/k_n with dZ = z − (4 − 4/N_nr): square-root "
+        f"branch fitted above p N²/k_n = {c['large_pn2']:g}, plateau = median below "
+        f"{c['small_pn2']:g}, where they meet (bootstrap over samples):",
+    ] + _table(
+        ["N", "states", "samples", "slope", "amplitude", "plateau N dZ", "meet at p N²/k_n"], rows
+    )
 
 
 def _window_label(w: dict) -> str:

@@ -86,6 +86,10 @@ class Grid(FrozenModel):
     delta_phi: FloatAxis | None = Field(
         default=None, description="protocol: quasistatic: phi - phi_J of each state"
     )
+    n_particles: list[int] | None = Field(
+        default=None,
+        description="N as an axis (in place of system.n_particles): one campaign spans N",
+    )
 
     def rho_values(self) -> list[float]:
         return _axis_values(self.rho)
@@ -120,6 +124,14 @@ class Grid(FrozenModel):
             raise ValueError(f"grid.phi must be in (0, 1), got {bad}")
         if bad := [s for s in seeds if s < 0]:
             raise ValueError(f"grid.seeds must be >= 0, got {bad}")
+        if self.n_particles is not None:
+            ns = self.n_particles
+            if not ns:
+                raise ValueError("grid.n_particles is empty")
+            if len(set(ns)) != len(ns):
+                raise ValueError(f"grid.n_particles has repeated values: {sorted(ns)}")
+            if bad := [n for n in ns if n < 2 or n % 2]:
+                raise ValueError(f"grid.n_particles must be even and >= 2 (50:50), got {bad}")
         return self
 
 
@@ -177,6 +189,19 @@ class Config(FrozenModel):
                 "start_hi): remove it"
             )
         return self
+
+    @model_validator(mode="after")
+    def _one_n(self) -> Config:
+        if self.grid.n_particles is not None and "n_particles" in self.system.model_fields_set:
+            raise ValueError(
+                "N is given twice: system.n_particles and grid.n_particles; keep one "
+                "(grid.n_particles makes N an axis of the campaign)"
+            )
+        return self
+
+    def n_values(self) -> list[int]:
+        """N of every run: the grid's N axis, or system.n_particles."""
+        return self.grid.n_particles or [self.system.n_particles]
 
     @model_validator(mode="after")
     def _contact_resolved(self) -> Config:

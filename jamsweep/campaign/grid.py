@@ -1,4 +1,4 @@
-"""Expand a campaign Config into its run specs: the rho x phi (x seed) grid."""
+"""Expand a campaign Config into its run specs: the (N x) rho x phi (x seed) grid."""
 
 from __future__ import annotations
 
@@ -7,10 +7,14 @@ from jamsweep.sim.spec import RunSpec
 
 
 def expand_grid(config: Config) -> list[RunSpec]:
-    """All (rho, phi, seed) runs of a campaign, ordered rho, then seed, then phi (quasistatic:
-    delta_phi instead of phi)."""
+    """All (N, rho, phi, seed) runs of a campaign, ordered N, then rho, then seed, then phi
+    (quasistatic: delta_phi instead of phi)."""
+    return [spec for n in config.n_values() for spec in _expand(config, n)]
+
+
+def _expand(config: Config, n_particles: int) -> list[RunSpec]:
     common = dict(
-        n_particles=config.system.n_particles,
+        n_particles=n_particles,
         k_n=config.contact.k_n,
         eta_n=config.contact.eta_n,
         growth_rate=config.growth.rate,

@@ -46,7 +46,7 @@ def bisect(
     if not (0 < lo < hi < 1) or resolution <= 0 or (phi_end is not None and not hi <= phi_end < 1):
         typer.echo("error: need 0 < lo < hi <= phi_end < 1 and resolution > 0", err=True)
         raise typer.Exit(2)
-    samples = {(s.rho, s.seed): s for s in expand_grid(cfg)}
+    samples = {(s.n_particles, s.rho, s.seed): s for s in expand_grid(cfg)}
     os.environ["NUMBA_NUM_THREADS"] = "1"
     warm_numba_cache()
     n_jobs = jobs if jobs > 0 else (os.cpu_count() or 1)
@@ -60,18 +60,18 @@ def bisect(
     pending = [k for k in samples if k not in found]
     kept.mkdir(parents=True, exist_ok=True)
     n_jobs = max(1, min(n_jobs, len(pending)))
-    for k, row in zip(
-        pending,
-        Parallel(n_jobs=n_jobs)(
-            delayed(bisect_and_keep)(samples[k], lo, hi, resolution, phi_end, files[k])
-            for k in pending
-        ),
-    ):
-        found[k] = row
+    done = Parallel(n_jobs=n_jobs)(
+        delayed(bisect_and_keep)(samples[k], lo, hi, resolution, phi_end, files[k]) for k in pending
+    )
+    found |= dict(zip(pending, done, strict=True))
     rows = [{c: v for c, v in found[k].items() if c != "evaluations_table"} for k in samples]
-    table = pd.DataFrame(rows).sort_values(["rho", "seed"])
+    table = pd.DataFrame(rows).sort_values(["n_particles", "rho", "seed"])
     evals = pd.DataFrame(
-        [dict(rho=k[0], seed=k[1], **e) for k in samples for e in found[k]["evaluations_table"]]
+        [
+            dict(n_particles=k[0], rho=k[1], seed=k[2], **e)
+            for k in samples
+            for e in found[k]["evaluations_table"]
+        ]
     )
     write_text_atomic(out / "bisect.csv", table.to_csv(index=False))
     write_text_atomic(out / "bisect-evaluations.csv", evals.to_csv(index=False))
@@ -81,10 +81,12 @@ def bisect(
             f"{r.rho:5.3g} {r.seed:5d} {r.phi_c:10.6f} {r.stderr:8.1e} {r.evaluations:5d} "
             f"{r.wall_seconds:7.1f}  {r.note}"
         )
-    for rho, g in table.dropna(subset=["phi_c"]).groupby("rho"):
+    several_n = table["n_particles"].nunique() > 1
+    for (n, rho), g in table.dropna(subset=["phi_c"]).groupby(["n_particles", "rho"]):
         sem = g["phi_c"].std(ddof=1) / np.sqrt(len(g)) if len(g) > 1 else float("nan")
         typer.echo(
-            f"rho = {rho:g}: phi_c = {g['phi_c'].mean():.5f} +- {sem:.5f} ({len(g)} samples)"
+            (f"N = {n}, " if several_n else "")
+            + f"rho = {rho:g}: phi_c = {g['phi_c'].mean():.5f} +- {sem:.5f} ({len(g)} samples)"
         )
     typer.echo(f"-> {out / 'bisect.csv'}")
 
@@ -98,7 +100,7 @@ def sample_file_name(sample, lo: float, hi: float, resolution: float, phi_end: f
     ident = {k: v for k, v in sample.identity().items() if k != "phi"}
     key = [ident, lo, hi, resolution, phi_end, RESULTS_VERSION]
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
-    return f"rho-{sample.rho:g}-seed-{sample.seed}-{digest}.json"
+    return f"N-{sample.n_particles}-rho-{sample.rho:g}-seed-{sample.seed}-{digest}.json"
 
 
 def bisect_and_keep(sample, lo, hi, resolution, phi_end, path: Path) -> dict:

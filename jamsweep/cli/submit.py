@@ -69,7 +69,7 @@ def submit(
         raise typer.Exit(2) from None
     seconds = int(max(seconds, 120))
     max_wall = max(60, seconds - min(600, seconds // 10))  # checkpoint before SLURM's kill
-    mem = mem_mb or int(cpus * (400 + 0.004 * cfg.system.n_particles))
+    mem = mem_mb or int(cpus * (400 + 0.004 * max(cfg.n_values())))
     extra = "\n".join(
         f"#SBATCH --{k}={shlex.quote(v)}"
         for k, v in (("partition", partition), ("account", account))

@@ -59,7 +59,9 @@ def origin_cost(spec: RunSpec) -> int:
     log2(bracket / resolution) + 2 branches; a growth start: one growth and one relaxation)
     and the jamming point (about 10 trials of up to 1e5 FIRE steps)."""
     q, sample = spec.quasistatic, spec.sample_spec()
-    branches = 1 if q.start == "growth" else math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
+    branches = (
+        1 if q.start == "growth" else math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
+    )
     branch = sample.estimated_particle_steps(growth=False)
     return int(
         sample.n_particles * sample.n_growth_steps + branches * branch + 1e6 * spec.n_particles
@@ -169,7 +171,8 @@ def grown_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneRe
         if res.status == "complete" and jammed(res):
             return res
     raise SimulationFailure(
-        "start", f"no start packing: the growth runs at {q.start_phi} and {q.start_hi} are not jammed"
+        "start",
+        f"no start packing: the growth runs at {q.start_phi} and {q.start_hi} are not jammed",
     )
 
 
