@@ -12,6 +12,7 @@ grid:                           # each axis: a list, or {start, stop, num [, log
   phi: [0.86]                   # target area fraction, 0 < phi < 1
   seeds: [1]                    # replicas; a sample is (rho, seed, N, init)
   delta_phi: null               # quasistatic only, instead of phi: e.g. {start: 1.0e-6, stop: 0.1, num: 16, log: true}
+  n_particles: null             # N as an axis, e.g. [256, 1024, 4096], instead of system.n_particles
 contact:
   k_n: 1.0e4                    # spring constant (Eq. 1), m_u / t_u^2
   eta_n: 1.0                    # dashpot coefficient (Eq. 1), m_u / t_u; 0 = elastic
@@ -50,6 +51,8 @@ observables:                    # computed into /observables of every complete r
   gxi_fine_width: 2.0e-4        # their width (recorded with the result: /observables/gxi/edges)
   gxi_coarse_width: 0.01        # the other bins' width
 quasistatic:                    # protocol: quasistatic (docs/protocol.md)
+  start: bisection              # start packing: bisection (to the growth protocol's phi_c) | growth
+  start_phi: 0.86               # growth: one growth run at this phi (at start_hi if not jammed)
   start_lo: 0.80                # start packing: shared-path bisection between this (unjammed) ...
   start_hi: 0.90                # ... and this (jammed); its jammed end is decompressed
   start_resolution: 1.0e-3      # ... to this bracket
