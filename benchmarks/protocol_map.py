@@ -181,7 +181,9 @@ def markdown(table: pd.DataFrame, rhos=reproduction.RHO_PAIR) -> str:
             f"{r['gamma']:.3g}",
         ]
         cells += [
-            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos
+            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan))
+            + (" (1 sample: bracket only)" if r.get(f"n_samples({x:g})") == 1 else "")
+            for x in rhos
         ]
         cells += [
             _fmt(r["w1"], r["w1_stderr"]),
@@ -204,7 +206,9 @@ def definitions_markdown(rows: list[dict], first: str = "φ_c definition") -> st
     for r in rows:
         cells = [r["setting"]]
         cells += [
-            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan)) for x in rhos
+            _fmt(r.get(f"phi_c({x:g})", np.nan), r.get(f"stderr({x:g})", np.nan))
+            + (" (1 sample: bracket only)" if r.get(f"n_samples({x:g})") == 1 else "")
+            for x in rhos
         ]
         cells += [_fmt(r["w1"], r["w1_stderr"]), _fmt(r["w2"], r["w2_stderr"]), r["verdict"]]
         lines.append("| " + " | ".join(cells) + " |")

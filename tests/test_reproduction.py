@@ -51,6 +51,11 @@ def test_summary_recovers_planted_weights_and_verdicts():
     )
     assert half["verdict"].startswith("matches at 1 of 2 rho; ruled out")
     assert "rho = 2.4" in half["verdict"]
+    one = planted_samples(lambda r: reproduction.eq8(r) - 0.001, scatter=0.0)
+    one = one[(one["seed"] == one["seed"].min()) | (one["rho"] > 2)]
+    single = reproduction.summarise("one", one)  # one sample at 1.4: its bracket is no spread
+    assert "one sample, no sigma: -0.0010 at rho = 1.4" in single["verdict"]
+    assert single["verdict"].startswith("ruled out") and single["n_samples(1.4)"] == 1
 
 
 def test_first_jammed_point_on_a_grid():

@@ -71,6 +71,12 @@ def verdict(rows: pd.DataFrame) -> str:
     errors reproduces it; otherwise the largest distance is quoted."""
     if rows.empty:
         return "no phi_c"
+    single = rows[rows["n_samples"] < 2]
+    if len(single):  # its error is the bracket's alone: no spread, so no distance in sigma
+        diffs = ", ".join(f"{r.phi_c - r.eq8:+.4f} at rho = {r.rho:g}" for r in single.itertuples())
+        rest = rows[rows["n_samples"] >= 2]
+        one = f"one sample, no sigma: {diffs}"
+        return one if rest.empty else f"{verdict(rest)}; {one}"
     z = rows["sigmas_from_eq8"].to_numpy()
     if np.all(np.abs(z) <= SIGMA_OK):
         return "reproduces Eq. 8"
@@ -91,6 +97,7 @@ def summarise(name: str, samples: pd.DataFrame, shared_error: float = 0.0) -> di
     for r in rows.itertuples():
         out[f"phi_c({r.rho:g})"] = r.phi_c
         out[f"stderr({r.rho:g})"] = r.stderr
+        out[f"n_samples({r.rho:g})"] = int(r.n_samples)
     w = fit.weighted_sum(rows)
     for k in ("w1", "w2"):
         out[k] = w.get(k, math.nan)
