@@ -177,6 +177,7 @@ def origin_table(sizes: list[int], rho: float, seeds: list[int], bisection_max_n
     from jamsweep.campaign.config import parse_config
     from jamsweep.campaign.grid import expand_grid
     from jamsweep.sim import chain
+    from jamsweep.sim.errors import SimulationFailure
     from jamsweep.sim.run import run_scene
 
     def spec(n: int, seed: int, start: str):
@@ -196,7 +197,10 @@ def origin_table(sizes: list[int], rho: float, seeds: list[int], bisection_max_n
         return out, time.perf_counter() - t0
 
     for start in ("bisection", "growth"):  # compile (or load) the kernels outside the timings
-        chain.find_origin(spec(64, 1, start))
+        try:
+            chain.find_origin(spec(64, 1, start))
+        except SimulationFailure:  # a small sample may not bracket: the kernels are loaded
+            pass
     print(f"rho = {rho}; growth run: one independent run at phi = {GROWTH_RUN_PHI}; one core")
     print(
         f"{'N':>6} {'seed':>4} {'growth s':>9} {'bisection s':>11} {'ratio':>6} "

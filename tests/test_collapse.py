@@ -60,3 +60,21 @@ def test_the_branches_meet_where_the_planted_plateau_meets_the_square_root():
     assert a["meet_pn2"] == pytest.approx((2 / 1.3) ** 2, rel=0.1)
     assert 0 < a["meet_log10_stderr"] < 0.05
     assert out["per_n"]["1024"]["meet_pn2"] == pytest.approx((2 / 1.3) ** 2, rel=0.15)
+
+
+def test_the_meeting_error_needs_three_samples_and_counts_each_rho_apart():
+    rows = []
+    for rho in (1.4, 2.4):
+        for seed in (1, 2):
+            for pn2 in np.geomspace(1e-3, 1e5, 25):
+                rows.append(
+                    dict(
+                        rho=rho, n_particles=256, seed=seed, pn2=pn2, n_dz=max(2.0, 1.3 * pn2**0.5)
+                    )
+                )
+    t = pd.DataFrame(rows)
+    out = crossover(t)
+    assert out["all"]["n_samples"] == 4  # (rho, seed, N): the same seed at two rho is two
+    assert "meet_log10_stderr" in out["all"]
+    one = crossover(t[(t["rho"] == 1.4) & (t["seed"] == 1)])["all"]
+    assert "meet_pn2" in one and "meet_log10_stderr" not in one  # one sample: no error

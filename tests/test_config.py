@@ -194,3 +194,21 @@ def test_plan_prints_grid(tmp_path):
     for s in specs:
         assert s.run_id in res.output
     assert "particle-steps" in res.output and "67521" in res.output
+
+
+def test_the_resolved_config_loads_back_and_has_no_unused_new_keys():
+    """Run files store cfg.resolved(): a default config's has none of the N axis or growth
+    start keys (files as before them), and a config with N as an axis loads back from it."""
+    from jamsweep.campaign.config import parse_config
+
+    plain = Config().resolved()
+    assert "n_particles" not in plain["grid"] and plain["system"]["n_particles"] == 1024
+    assert not {"start", "start_phi"} & set(plain["quasistatic"])
+    axis = parse_config({"grid": {"n_particles": [64, 128]}, "quasistatic": {"start": "growth"}})
+    back = parse_config(axis.resolved())
+    assert back == axis and back.n_values() == [64, 128]
+    with pytest.raises(ConfigError, match="N is given twice"):
+        parse_config({"system": {"n_particles": 64}, "grid": {"n_particles": [64]}})
+    for bad, msg in (([], "is empty"), ([64, 64], "repeated"), ([63], "even")):
+        with pytest.raises(ConfigError, match=msg):
+            parse_config({"grid": {"n_particles": bad}})

@@ -40,7 +40,7 @@ def crossover(table: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
     """The two branches of the collapse: the slope and amplitude of log N dZ against
     log p N^2 / k_n above LARGE_PN2 (1/2 in theory), and the median N dZ below SMALL_PN2,
     per N and over all N; where they meet, p N^2 / k_n = (plateau / amplitude)^(1 / slope),
-    with a bootstrap error over samples (N, seed)."""
+    with a bootstrap error over samples (rho, seed, N)."""
     out: dict = {"large_pn2": LARGE_PN2, "small_pn2": SMALL_PN2, "per_n": {}}
     for n, g in table.groupby("n_particles"):
         out["per_n"][str(int(n))] = _with_meeting(g, n_boot, seed)
@@ -62,9 +62,15 @@ def _branches(g: pd.DataFrame) -> dict:
     return d
 
 
+MIN_SAMPLES_FOR_ERROR = 3
+MAX_FAILED_RESAMPLES = 0.1  # more resamplings without a meeting point than this: no error
+
+
 def _with_meeting(g: pd.DataFrame, n_boot: int, seed: int) -> dict:
+    """_branches, with the meeting point's bootstrap error (over samples) where there are at
+    least MIN_SAMPLES_FOR_ERROR samples and almost every resampling has both branches."""
     d = _branches(g)
-    if "meet_pn2" not in d:
+    if "meet_pn2" not in d or d["n_samples"] < MIN_SAMPLES_FOR_ERROR:
         return d
     groups = [s for _, s in g.groupby(_sample_keys(g))]
     rng = np.random.default_rng(seed)
@@ -73,11 +79,12 @@ def _with_meeting(g: pd.DataFrame, n_boot: int, seed: int) -> dict:
         pick = rng.integers(0, len(groups), len(groups))
         meets.append(_branches(pd.concat([groups[k] for k in pick])).get("meet_pn2", np.nan))
     logs = np.log(np.asarray(meets, float))
-    logs = logs[np.isfinite(logs)]
-    if len(logs) > 1:  # the error of log p N^2: the meeting point is a factor, not a shift
-        d["meet_log10_stderr"] = float(np.std(logs, ddof=1) / np.log(10))
+    d["meet_failed_resamples"] = int(np.sum(~np.isfinite(logs)))
+    if d["meet_failed_resamples"] <= MAX_FAILED_RESAMPLES * n_boot:
+        # the error of log10 p N^2: the meeting point is known to a factor, not a shift
+        d["meet_log10_stderr"] = float(np.std(logs[np.isfinite(logs)], ddof=1) / np.log(10))
     return d
 
 
 def _sample_keys(g: pd.DataFrame) -> list[str]:
-    return [c for c in ("n_particles", "seed") if c in g]
+    return [c for c in fit.SAMPLE if c in g]

@@ -39,7 +39,7 @@ def setting(cfg: Config) -> dict:
         for p in units.PAIR_TYPES
     ]
     return dict(
-        n_particles=cfg.system.n_particles,
+        n_particles=cfg.n_values()[0] if len(cfg.n_values()) == 1 else cfg.n_values(),
         eta_n=c.eta_n,
         k_n=c.k_n,
         growth_rate=g.rate,

@@ -199,6 +199,19 @@ class Config(FrozenModel):
             )
         return self
 
+    def resolved(self) -> dict:
+        """Every key with its value, as run files store the config (config_yaml): without the
+        N axis, growth start and their values unless used, so files are as before them, and
+        without system.n_particles when N is an axis (the dump loads back)."""
+        out = self.model_dump(mode="json")
+        if self.grid.n_particles is None:
+            del out["grid"]["n_particles"]
+        else:
+            del out["system"]["n_particles"]
+        if self.quasistatic.start == "bisection":
+            del out["quasistatic"]["start"], out["quasistatic"]["start_phi"]
+        return out
+
     def n_values(self) -> list[int]:
         """N of every run: the grid's N axis, or system.n_particles."""
         return self.grid.n_particles or [self.system.n_particles]

@@ -30,7 +30,7 @@ def bisect(
 ) -> None:
     """Find the jamming point phi_c of every sample by bisection on its growth path.
 
-    Each sample (rho, seed) grows once; runs branch off its growth at trial phi and relax with
+    Each sample (N, rho, seed) grows once; runs branch off its growth at trial phi and relax with
     the config's settings until the jammed/unjammed bracket is narrower than --resolution.
     Writes OUTPUT/bisect.csv and OUTPUT/bisect-evaluations.csv. Each sample's result is also
     kept in OUTPUT/bisect-samples/ as soon as it is found, so a killed bisection, run again,
@@ -54,7 +54,7 @@ def bisect(
     out = Path(cfg.output)
     kept = out / "bisect-samples"
     files = {k: kept / sample_file_name(s, lo, hi, resolution, phi_end) for k, s in samples.items()}
-    found = {k: json.loads(f.read_text()) for k, f in files.items() if f.exists()}
+    found = {k: row for k, f in files.items() if (row := _read_kept(f)) is not None}
     if found:
         typer.echo(f"  {len(found)} samples found before, in {kept}: kept")
     pending = [k for k in samples if k not in found]
@@ -75,13 +75,17 @@ def bisect(
     )
     write_text_atomic(out / "bisect.csv", table.to_csv(index=False))
     write_text_atomic(out / "bisect-evaluations.csv", evals.to_csv(index=False))
-    typer.echo(f"{'rho':>5} {'seed':>5} {'phi_c':>10} {'+-':>8} {'evals':>5} {'wall s':>7}  note")
+    several_n = table["n_particles"].nunique() > 1
+    n_head = f"{'N':>6} " if several_n else ""
+    typer.echo(
+        f"{n_head}{'rho':>5} {'seed':>5} {'phi_c':>10} {'+-':>8} {'evals':>5} {'wall s':>7}  note"
+    )
     for r in table.itertuples():
         typer.echo(
-            f"{r.rho:5.3g} {r.seed:5d} {r.phi_c:10.6f} {r.stderr:8.1e} {r.evaluations:5d} "
+            (f"{r.n_particles:6d} " if several_n else "")
+            + f"{r.rho:5.3g} {r.seed:5d} {r.phi_c:10.6f} {r.stderr:8.1e} {r.evaluations:5d} "
             f"{r.wall_seconds:7.1f}  {r.note}"
         )
-    several_n = table["n_particles"].nunique() > 1
     for (n, rho), g in table.dropna(subset=["phi_c"]).groupby(["n_particles", "rho"]):
         sem = g["phi_c"].std(ddof=1) / np.sqrt(len(g)) if len(g) > 1 else float("nan")
         typer.echo(
@@ -101,6 +105,14 @@ def sample_file_name(sample, lo: float, hi: float, resolution: float, phi_end: f
     key = [ident, lo, hi, resolution, phi_end, RESULTS_VERSION]
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
     return f"N-{sample.n_particles}-rho-{sample.rho:g}-seed-{sample.seed}-{digest}.json"
+
+
+def _read_kept(path: Path) -> dict | None:
+    """A kept sample, or None if it is missing or unreadable (then it is bisected again)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def bisect_and_keep(sample, lo, hi, resolution, phi_end, path: Path) -> dict:

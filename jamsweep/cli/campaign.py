@@ -105,7 +105,7 @@ def run(
     import yaml
 
     write_text_atomic(out / CAMPAIGN_FILE, Path(config).read_text())  # tasks may write at once
-    config_yaml = yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)  # resolved
+    config_yaml = yaml.safe_dump(cfg.resolved(), sort_keys=False)
     typer.echo(
         f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
         f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "

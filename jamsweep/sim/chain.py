@@ -4,7 +4,8 @@
    quasistatic.start_lo and start_hi to start_resolution; the jammed end's relaxed branch is a
    packing made by the growth protocol just above its phi_c. With quasistatic.start: growth,
    it is instead one growth run at start_phi (at start_hi if that one is not jammed): about
-   nine relaxations fewer, and a phi_J that comes out higher (docs/protocol.md).
+   nine relaxations fewer, and a phi_J that differs from the bisection start's
+   (docs/protocol.md).
 2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point).
 3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below.
 

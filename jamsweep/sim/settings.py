@@ -84,7 +84,7 @@ class QuasiStatic(FrozenModel):
     start: Literal["bisection", "growth"] = Field(
         default="bisection",
         description="start packing: bisected to the growth protocol's phi_c (the default), or "
-        "one growth run at start_phi (faster; phi_J comes out higher, docs/protocol.md)",
+        "one growth run at start_phi (faster; its phi_J differs, docs/protocol.md)",
     )
     start_phi: float = Field(
         default=0.86, gt=0, lt=1, description="start: growth: that run's phi (start_hi if unjammed)"
