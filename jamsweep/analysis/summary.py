@@ -225,9 +225,9 @@ def collapse_lines(c: dict) -> list[str]:
         err = d.get("meet_log10_stderr")
         return f"{d['meet_pn2']:.3g}" + (f" (×/÷ {10**err:.2f})" if err is not None else "")
 
-    rows = [
-        [
-            n,
+    def row(label: str, d: dict) -> list[str]:
+        return [
+            label,
             str(d["n_states"]),
             str(d.get("n_samples", "")),
             cell(d, "slope", ".3f"),
@@ -235,20 +235,9 @@ def collapse_lines(c: dict) -> list[str]:
             cell(d, "plateau", ".2f"),
             meet(d),
         ]
-        for n, d in sorted(c["per_n"].items(), key=lambda kv: int(kv[0]))
-    ]
-    a = c["all"]
-    rows.append(
-        [
-            "all",
-            str(a["n_states"]),
-            str(a.get("n_samples", "")),
-            cell(a, "slope", ".3f"),
-            cell(a, "amplitude", ".3g"),
-            cell(a, "plateau", ".2f"),
-            meet(a),
-        ]
-    )
+
+    rows = [row(n, d) for n, d in sorted(c["per_n"].items(), key=lambda kv: int(kv[0]))]
+    rows.append(row("all", c["all"]))
     return [
         "",
         f"finite-size collapse, N dZ against p N²/k_n with dZ = z − (4 − 4/N_nr): square-root "
