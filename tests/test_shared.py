@@ -112,7 +112,8 @@ def test_a_path_that_cannot_start_is_a_note_not_a_crash(tmp_path):
     assert table["note"].str.startswith("path failed: init: RSA could not place").all()
 
 
-def test_bisect_command(tmp_path):
+def bisect_config(tmp_path):
+    """Two samples at N = 64 bracketed by [0.78, 0.9]; their output in tmp_path/out."""
     cfg = {
         "name": "bis",
         "output": str(tmp_path / "out"),
@@ -122,6 +123,11 @@ def test_bisect_command(tmp_path):
     }
     path = tmp_path / "bis.yaml"
     path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_bisect_command(tmp_path):
+    path = bisect_config(tmp_path)
     res = CliRunner().invoke(app, ["bisect", str(path), "--resolution", "0.005", "-j", "1"])
     assert res.exit_code == 0, res.output
     assert "rho = 1.4: phi_c =" in res.output
@@ -134,15 +140,7 @@ def test_a_killed_bisection_redoes_only_the_samples_it_had_not_finished(tmp_path
     """Each sample is kept as soon as it is found: with one sample's file gone (killed before
     it finished) and no tables, a re-run redoes that sample alone and gives the same tables;
     another resolution reuses nothing."""
-    cfg = {
-        "name": "bis",
-        "output": str(tmp_path / "out"),
-        "system": {"n_particles": 64},
-        "grid": {"rho": [1.4], "phi": [0.78, 0.9], "seeds": [1, 2]},
-        "relax": RELAX,
-    }
-    path, out = tmp_path / "bis.yaml", tmp_path / "out"
-    path.write_text(yaml.safe_dump(cfg))
+    path, out = bisect_config(tmp_path), tmp_path / "out"
     bisect = ["bisect", str(path), "--resolution", "0.005", "-j", "1"]
     assert CliRunner().invoke(app, bisect).exit_code == 0
 
