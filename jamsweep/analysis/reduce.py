@@ -177,10 +177,7 @@ def reduce(
     force_fits, pooled = _force_fits(forces, runs)
     coefficients = _force_coefficients(forces, runs, force_fits)
     fits = {
-        "phi_c": {
-            f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
-            for r in per_rho.itertuples()
-        },
+        "phi_c": _phi_c_by_rho(per_rho),
         "phi_c_method": (
             "quasistatic: each sample's phi_J (p -> 0 of its jammed minima under affine "
             "decompression); stderr = bracket / sqrt(12)"
@@ -228,6 +225,14 @@ def reduce(
     return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables, left_out)
 
 
+def _phi_c_by_rho(per_rho: pd.DataFrame) -> dict:
+    """fits.json's phi_c: a fit.phi_c_per_rho table keyed by rho."""
+    return {
+        f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
+        for r in per_rho.itertuples()
+    }
+
+
 def per_n_fits(samples: pd.DataFrame, matched: pd.DataFrame) -> dict:
     """Per N (a campaign with N as a grid axis): phi_c (or phi_J) per rho and the power laws
     over that N's runs in the window, as the pooled fits make them."""
@@ -235,10 +240,7 @@ def per_n_fits(samples: pd.DataFrame, matched: pd.DataFrame) -> dict:
     for n, g in samples.groupby("n_particles"):
         rows = matched[matched["n_particles"] == n]
         out[str(int(n))] = {
-            "phi_c": {
-                f"{r.rho:g}": {"value": r.phi_c, "stderr": r.stderr, "n_samples": int(r.n_samples)}
-                for r in fit.phi_c_per_rho(g).itertuples()
-            },
+            "phi_c": _phi_c_by_rho(fit.phi_c_per_rho(g)),
             **(fit.power_laws(rows) if len(rows) else {"exponents": {}, "n_runs": 0}),
         }
     return out

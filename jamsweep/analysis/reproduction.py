@@ -32,14 +32,14 @@ def eq8(rho, w1: float = fit.REPORT["w1"], w2: float = fit.REPORT["w2"]):
 
 def setting(cfg: Config) -> dict:
     """The physical settings of a campaign and its dimensionless rates."""
-    c, g = cfg.contact, cfg.growth
+    c, g, ns = cfg.contact, cfg.growth, cfg.n_values()
     e = [
         units.restitution(c.k_n, c.eta_n, units.pair_mass(rho, p))
         for rho in cfg.grid.rho_values()
         for p in units.PAIR_TYPES
     ]
     return dict(
-        n_particles=cfg.n_values()[0] if len(cfg.n_values()) == 1 else cfg.n_values(),
+        n_particles=ns[0] if len(ns) == 1 else ns,
         eta_n=c.eta_n,
         k_n=c.k_n,
         growth_rate=g.rate,

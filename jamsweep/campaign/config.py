@@ -208,8 +208,7 @@ class Config(FrozenModel):
             del out["grid"]["n_particles"]
         else:
             del out["system"]["n_particles"]
-        if self.quasistatic.start == "bisection":
-            del out["quasistatic"]["start"], out["quasistatic"]["start_phi"]
+        out["quasistatic"] = self.quasistatic.stored()
         return out
 
     def n_values(self) -> list[int]:

@@ -117,6 +117,14 @@ class QuasiStatic(FrozenModel):
     )
     max_steps: int = Field(default=2_000_000, ge=1, description="FIRE steps per state")
 
+    def stored(self) -> dict:
+        """As files store it: the default start without the growth start's fields, so files
+        (and run ids, spec.identity) are as before those fields existed."""
+        out = self.model_dump(mode="json")
+        if self.start == "bisection":
+            del out["start"], out["start_phi"]
+        return out
+
     @model_validator(mode="after")
     def _bracket(self) -> QuasiStatic:
         if not self.start_lo < self.start_hi:

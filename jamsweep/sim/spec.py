@@ -82,10 +82,10 @@ class RunSpec(BaseModel):
             del ident["shared_phi_end"]
         if self.delta_phi is None:  # likewise for the quasistatic options
             del ident["delta_phi"], ident["quasistatic"], ident["chain"]
-        elif self.quasistatic.start == "bisection":  # ids as before the growth start
-            del ident["quasistatic"]["start"], ident["quasistatic"]["start_phi"]
-        else:  # a growth start never reads the bracket below start_hi
-            del ident["quasistatic"]["start_lo"], ident["quasistatic"]["start_resolution"]
+        else:  # ids as before the growth start; a growth start never reads the bracket
+            ident["quasistatic"] = q = self.quasistatic.stored()
+            if self.quasistatic.start == "growth":
+                del q["start_lo"], q["start_resolution"]
         r = self.relax
         used = set(RELAX_KEYS_USED[r.method])
         if r.method == "damped" and r.ke_relative > 0:  # off: not in the id (ids unchanged)
@@ -99,8 +99,8 @@ class RunSpec(BaseModel):
         """The spec as a run file stores it (spec_json): every field, but a quasistatic state's
         default start without the growth start's fields, so its files are as before them."""
         out = self.model_dump(mode="json")
-        if self.quasistatic is not None and self.quasistatic.start == "bisection":
-            del out["quasistatic"]["start"], out["quasistatic"]["start_phi"]
+        if self.quasistatic is not None:
+            out["quasistatic"] = self.quasistatic.stored()
         return out
 
     @property
