@@ -1,6 +1,6 @@
 # The finite-size study (issue: a finite-size study to N = 16384): rho = 1.4, N = 64 ... 16384,
 # ten samples each, 16 states from delta_phi = 1e-6 to 1e-1, each against its own phi_J. The
-# start packing is one growth run (quasistatic.start: growth, docs/protocol.md): the default
+# start packing is one growth run minimised by FIRE (quasistatic.start: growth, docs/protocol.md): the default
 # start bisection costs 6-11 growth runs a sample, out of reach at N = 16384 on one machine.
 # The plateau of N dZ (p N^2 / k_n < 0.1) is reached only up to N ~ 512 at delta_phi >= 1e-6:
 # above, the collapse has its square-root branch only (the pooled fit has both).

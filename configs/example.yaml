@@ -53,6 +53,7 @@ observables:                    # computed into /observables of every complete r
 quasistatic:                    # protocol: quasistatic (docs/protocol.md)
   start: bisection              # start packing: bisection (to the growth protocol's phi_c) | growth
   start_phi: 0.86               # growth: one growth run at this phi (at start_hi if not jammed)
+  start_relax: fire             # growth: its end minimised by FIRE at once; relax: as relax: says (2x)
   start_lo: 0.80                # start packing: shared-path bisection between this (unjammed) ...
   start_hi: 0.90                # ... and this (jammed); its jammed end is decompressed
   start_resolution: 1.0e-3      # ... to this bracket

@@ -203,7 +203,7 @@ def test_the_resolved_config_loads_back_and_has_no_unused_new_keys():
 
     plain = Config().resolved()
     assert "n_particles" not in plain["grid"] and plain["system"]["n_particles"] == 1024
-    assert not {"start", "start_phi"} & set(plain["quasistatic"])
+    assert not {"start", "start_phi", "start_relax"} & set(plain["quasistatic"])
     axis = parse_config({"grid": {"n_particles": [64, 128]}, "quasistatic": {"start": "growth"}})
     back = parse_config(axis.resolved())
     assert back == axis and back.n_values() == [64, 128]

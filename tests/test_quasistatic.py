@@ -552,7 +552,7 @@ def test_a_growth_start_is_the_growth_run_at_start_phi_and_keeps_the_default_ids
 
     default = expand_grid(load_config(qs_campaign(tmp_path, n=64, seeds=(3,))))[0]
     ident = default.identity()["quasistatic"]
-    assert "start" not in ident and "start_phi" not in ident  # ids as before the option
+    assert not {"start", "start_phi", "start_relax"} & set(ident)  # ids as before the option
     cfg = load_config(qs_campaign(tmp_path, n=64, seeds=(3,)))
     grown = cfg.model_copy(
         update={"quasistatic": cfg.quasistatic.model_copy(update={"start": "growth"})}
@@ -563,9 +563,21 @@ def test_a_growth_start_is_the_growth_run_at_start_phi_and_keeps_the_default_ids
     origin = chain.find_origin(spec)
     run = run_scene(spec.sample_spec().model_copy(update={"phi": 0.86}))
     assert origin.start.phi == pytest.approx(0.86, rel=1e-12)
-    np.testing.assert_array_equal(origin.start.positions, run.final_positions)
     np.testing.assert_array_equal(origin.start_initial, run.initial_positions)
+    assert not np.array_equal(origin.start.positions, run.final_positions)  # FIRE, not hybrid
     assert origin.phi_lo < origin.phi_j < origin.phi_hi < 0.86
+    # start_relax: fire (the default) minimises the growth's end by FIRE at once, to the
+    # trials' tolerance: no damped phase, and the first trial has nothing left to do
+    fired = run_scene(chain.start_sample(spec).model_copy(update={"phi": 0.86}))
+    np.testing.assert_array_equal(origin.start.positions, fired.final_positions)
+    assert fired.steps_relax == 0 and 0 < fired.steps_fire < run.steps_relax + run.steps_fire
+    assert fired.stop_reason == "force_tolerance"
+    # start_relax: relax is the growth run as relax: says, bitwise
+    relaxed = spec.model_copy(
+        update={"quasistatic": spec.quasistatic.model_copy(update={"start_relax": "relax"})}
+    )
+    assert relaxed.run_id != spec.run_id
+    np.testing.assert_array_equal(chain.find_origin(relaxed).start.positions, run.final_positions)
     low = spec.model_copy(
         update={"quasistatic": spec.quasistatic.model_copy(update={"start_phi": 0.70})}
     )

@@ -3,9 +3,9 @@
 1. Start packing: the sample's shared growth path is bisected (jamsweep.sim.shared) between
    quasistatic.start_lo and start_hi to start_resolution; the jammed end's relaxed branch is a
    packing made by the growth protocol just above its phi_c. With quasistatic.start: growth,
-   it is instead one growth run at start_phi (at start_hi if that one is not jammed): about
-   nine relaxations fewer, and a phi_J that differs from the bisection start's
-   (docs/protocol.md).
+   it is instead one growth run at start_phi (at start_hi if that one is not jammed), its end
+   minimised by FIRE (quasistatic.start_relax): about a tenth of the cost, and a phi_J that
+   differs from the bisection start's (docs/protocol.md).
 2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point).
 3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below.
 
@@ -57,12 +57,13 @@ def chain_specs(spec: RunSpec) -> list[RunSpec]:
 
 def origin_cost(spec: RunSpec) -> int:
     """Estimated particle-steps of a chain's origin: the start bisection (a growth, then about
-    log2(bracket / resolution) + 2 branches; a growth start: one growth and one relaxation)
-    and the jamming point (about 10 trials of up to 1e5 FIRE steps)."""
+    log2(bracket / resolution) + 2 branches; a growth start: one growth and its relaxation or
+    FIRE) and the jamming point (about 10 trials of up to 1e5 FIRE steps)."""
     q, sample = spec.quasistatic, spec.sample_spec()
-    branches = (
-        1 if q.start == "growth" else math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
-    )
+    if q.start == "growth":
+        branches, sample = 1, start_sample(spec)
+    else:
+        branches = math.log2((q.start_hi - q.start_lo) / q.start_resolution) + 2
     branch = sample.estimated_particle_steps(growth=False)
     return int(
         sample.n_particles * sample.n_growth_steps + branches * branch + 1e6 * spec.n_particles
@@ -162,19 +163,31 @@ def bisected_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> Scen
 
 
 def grown_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneResult:
-    """One growth run of the sample at start_phi, relaxed as the config says; if it is not
-    jammed there (a small N can jam above it), the run at start_hi."""
+    """One growth run of the sample at start_phi; if it is not jammed there (a small N can jam
+    above it), the run at start_hi. Its end is minimised by FIRE to the trials' tolerance
+    (start_relax: fire), or relaxed as the config's relax: says (start_relax: relax): the
+    damped phase of the default hybrid relaxation costs more than the growth itself."""
     q = spec.quasistatic
+    sample = start_sample(spec)
     for phi in dict.fromkeys((q.start_phi, q.start_hi)):  # start_phi may equal start_hi
         if stop_check is not None:
             stop_check()
-        res = Scene(spec.sample_spec().model_copy(update={"phi": phi})).run()
+        res = Scene(sample.model_copy(update={"phi": phi})).run()
         if res.status == "complete" and jammed(res):
             return res
     raise SimulationFailure(
         "start",
         f"no start packing: the growth runs at {q.start_phi} and {q.start_hi} are not jammed",
     )
+
+
+def start_sample(spec: RunSpec) -> RunSpec:
+    """The growth run of a growth start (any phi): the sample, its relaxation by start_relax."""
+    q, sample = spec.quasistatic, spec.sample_spec()
+    if q.start_relax == "relax":
+        return sample
+    fire_now = {"method": "fire", "force_tolerance": q.decide_tolerance}
+    return sample.model_copy(update={"relax": sample.relax.model_copy(update=fire_now)})
 
 
 def state(spec: RunSpec, origin: Origin, below: qs.Packing | None = None) -> SceneResult:

@@ -89,6 +89,11 @@ class QuasiStatic(FrozenModel):
     start_phi: float = Field(
         default=0.86, gt=0, lt=1, description="start: growth: that run's phi (start_hi if unjammed)"
     )
+    start_relax: Literal["fire", "relax"] = Field(
+        default="fire",
+        description="start: growth: its end minimised by FIRE to decide_tolerance at once (the "
+        "default; no damped phase), or relaxed as relax: says (about 2x the cost)",
+    )
     start_lo: float = Field(default=0.80, gt=0, lt=1, description="start bracket: unjammed phi")
     start_hi: float = Field(default=0.90, gt=0, lt=1, description="start bracket: jammed phi")
     start_resolution: float = Field(
@@ -122,7 +127,7 @@ class QuasiStatic(FrozenModel):
         (and run ids, spec.identity) are as before those fields existed."""
         out = self.model_dump(mode="json")
         if self.start == "bisection":
-            del out["start"], out["start_phi"]
+            del out["start"], out["start_phi"], out["start_relax"]
         return out
 
     @model_validator(mode="after")
