@@ -123,6 +123,13 @@ def test_reduce_carries_the_mechanics_into_its_tables(campaign):
         assert (out / "figures" / f"{name}.png").stat().st_size > 10_000, name
     dos = pd.read_csv(out / "tables" / "mechanics_dos.csv")
     assert set(dos["n_states"]) == {2}  # two samples per delta_phi
+    # over several N, D(omega) is of the largest N only (here: each state again as N/2)
+    from jamsweep.analysis.mechanics import dos_table
+
+    halves = runs.assign(n_particles=runs["n_particles"] // 2)
+    mixed = dos_table(out, pd.concat([runs, halves], ignore_index=True))
+    assert set(mixed["n_states"]) == {2}
+    assert set(mixed["n_particles"]) == set(runs["n_particles"])
     mechanics_path(out, runs["run_id"][0]).unlink()
     done = cli("reduce", out)
     assert "mechanics of 7 runs (1 without)" in done.output

@@ -618,3 +618,12 @@ def test_n_as_a_grid_axis_gives_per_n_fits_and_the_collapse(tmp_path):
     assert set(fits["collapse"]["per_n"]) == {"64", "128"}
     assert "per N (the fits above pool every N):" in printed
     assert "finite-size collapse" in printed
+    # the curves that one sample stands for (g(xi), P(f), the network) are of one size
+    import pandas as pd
+
+    from jamsweep.analysis.figtables import showcase_runs
+
+    runs = pd.read_csv(tmp_path / "qsn" / "tables" / "runs.csv")
+    assert set(runs["n_particles"]) == {64, 128}
+    show = showcase_runs(runs)
+    assert set(show["n_particles"]) == {128} and set(show["seed"]) == {1} and len(show) == 4

@@ -1,6 +1,7 @@
 """The small tables the figures are drawn from (DIR/tables/*.csv), so plots read tables only.
 
-Per rho one *showcase sample* (the lowest seed with a phi_c bracket) stands for the curves the
+Per rho one *showcase sample* (the lowest seed with a phi_c bracket, of the largest N in a
+campaign over N: the sizes are not pooled) stands for the curves the
 report shows for single states: g(xi) (Figs. 7-8), P(f) and P(f*) (Figs. 10-11). Fig. 1's
 network is one jammed run of it, preferably at rho = 1.4 and delta_phi near 1e-2.
 """
@@ -35,7 +36,7 @@ def build(runs: pd.DataFrame, per_rho: pd.DataFrame, arrays, pooled: dict) -> di
 
 def showcase_runs(runs: pd.DataFrame) -> pd.DataFrame:
     """The runs of each rho's showcase sample, by phi."""
-    with_bracket = runs.dropna(subset=["delta_phi"])
+    with_bracket = largest_n(runs.dropna(subset=["delta_phi"]))
     first = with_bracket.groupby("rho")["seed"].min().rename("show_seed").reset_index()
     show = with_bracket.merge(first, on="rho")
     return (
@@ -43,6 +44,13 @@ def showcase_runs(runs: pd.DataFrame) -> pd.DataFrame:
         .drop(columns="show_seed")
         .sort_values(["rho", "phi"])
     )
+
+
+def largest_n(runs: pd.DataFrame) -> pd.DataFrame:
+    """The runs of the largest N of each rho: a campaign over N shows one size, not a mix."""
+    if "n_particles" not in runs or runs.empty:
+        return runs
+    return runs[runs["n_particles"] == runs.groupby("rho")["n_particles"].transform("max")]
 
 
 def _gxi_table(show: pd.DataFrame, arrays) -> pd.DataFrame:

@@ -171,9 +171,11 @@ def collapse_table(runs: pd.DataFrame) -> pd.DataFrame:
 
 def dos_table(directory, runs: pd.DataFrame, bins: int = 40) -> pd.DataFrame:
     """D(omega) averaged over the samples of each rho and quarter-decade of delta_phi, on
-    common log-spaced bins: rho, delta_phi (the group's geometric mean), omega (bin centre), dos,
-    n_states, omega_star (the group's mean resolved omega*). From the mechanics files' complete
-    spectra."""
+    common log-spaced bins: rho, n_particles, delta_phi (the group's geometric mean), omega (bin
+    centre), dos, n_states, omega_star (the group's mean resolved omega*). From the mechanics
+    files' complete spectra, of the largest N with any (D(omega) at low omega depends on N:
+    sizes are not pooled)."""
+    from jamsweep.analysis.figtables import largest_n
     from jamsweep.sim.mechanics.modes import ZERO_MODE
 
     have = runs[(runs["jammed"] == 1) & runs["bulk_modulus"].notna() & (runs["delta_phi"] > 0)]
@@ -186,11 +188,12 @@ def dos_table(directory, runs: pd.DataFrame, bins: int = 40) -> pd.DataFrame:
         spectra[r.run_id] = np.sqrt(w2[w2 > ZERO_MODE * r.k_n])
     if not spectra:
         return pd.DataFrame()
+    have = largest_n(have[have["run_id"].isin(spectra)])
+    spectra = {i: spectra[i] for i in have["run_id"]}
     lo = min(w.min() for w in spectra.values())
     hi = max(w.max() for w in spectra.values())
     edges = np.geomspace(lo, hi * (1 + 1e-12), bins + 1)
     centres = np.sqrt(edges[1:] * edges[:-1])
-    have = have[have["run_id"].isin(spectra)]
     group = np.round(4 * np.log10(have["delta_phi"].to_numpy(float))) / 4
     rows = []
     for (rho, _), g in have.assign(group=group).groupby(["rho", "group"]):
@@ -206,6 +209,7 @@ def dos_table(directory, runs: pd.DataFrame, bins: int = 40) -> pd.DataFrame:
             rows.append(
                 dict(
                     rho=rho,
+                    n_particles=int(g["n_particles"].iloc[0]),
                     delta_phi=float(np.exp(np.log(g["delta_phi"]).mean())),
                     omega=w,
                     dos=v,

@@ -29,7 +29,8 @@ def dos(t, plt):
                 ax.plot([w], [np.interp(w, g["omega"], g["dos"])], "o", color=colors[dphi], ms=5)
         ax.set_xlabel("ω (1/t_u)")
         ax.set_ylabel("D(ω)")
-        ax.set_title(f"ρ = {rho:g}: D(ω), ω* marked")
+        n = f", N = {sub['n_particles'].iloc[0]}" if "n_particles" in sub else ""
+        ax.set_title(f"ρ = {rho:g}{n}: D(ω), ω* marked")
         ax.legend(title="Δφ", fontsize=6, ncol=2)
     return fig
 
