@@ -189,6 +189,21 @@ def test_the_fits_recover_planted_laws():
         u["delta_phi_from"]: u["strain_unstable"] for u in fits["instability"]["by_delta_phi"]
     }
     assert unstable[1e-5] == 1.0 and unstable[1e-2] == 0.0
+    # G N = 0.3 / sqrt(0.5) (p N^2)^(1/2) here, fitted above p N^2 = 100 (4 states a sample)
+    branch = fits["collapse"]["per_n"]["256"]
+    assert branch["slope"] == pytest.approx(0.5, abs=0.01)
+    assert branch["amplitude"] == pytest.approx(0.3 / np.sqrt(0.5), rel=0.05)
+    assert branch["n_samples"] == 16 and branch["n_g_nonpositive"] == 0
+    # the same states as N = 1024: p N^2 x 16, G N x 4: on the same branch (that is the collapse)
+    from jamsweep.analysis.summary import mechanics_over_n_lines
+
+    both = pd.concat([runs, runs.assign(n_particles=1024)], ignore_index=True)
+    over_n = mech_fits.fits(both, both)["collapse"]["per_n"]
+    assert over_n["1024"]["amplitude"] == pytest.approx(branch["amplitude"], rel=0.05)
+    assert mechanics_over_n_lines(fits) == []  # one N: no table
+    lines = mechanics_over_n_lines(mech_fits.fits(both, both))
+    cells = [r.split("|")[1].strip() for r in lines if r.startswith("|")]
+    assert [c for c in cells if c.isdigit()] == ["256", "1024"]
 
 
 def test_docs_schema_names_everything_in_a_mechanics_file(campaign):

@@ -106,12 +106,36 @@ def fits(runs: pd.DataFrame, states: pd.DataFrame) -> dict:
         "by_delta_phi": _fractions(states, "delta_phi"),
         "by_pn2": _fractions(states, "pn2"),
     }
+    out["collapse"] = gn_collapse(states)
     out["window"] = (
         "power laws over reduce's window rule (0 < delta_phi <= 0.1, p N^2 / k_n > 10), states "
         "with mechanics (log-log least squares, exponent shared by all rho, amplitude per rho, "
         "bootstrap over samples); omega* over the states whose omega* is resolved; B at "
         "jamming and the unstable fractions over every jammed state"
     )
+    return out
+
+
+def gn_collapse(states: pd.DataFrame) -> dict:
+    """Per N, G N / k_n against p N^2 / k_n [Goodrich 2012]: the slope and amplitude of the
+    square-root branch above collapse.LARGE_PN2 (log-log least squares over its states with
+    G > 0; 1/2 if G ~ p^(1/2)), and how many states have G <= 0."""
+    from jamsweep.analysis.collapse import LARGE_PN2
+
+    out: dict = {"large_pn2": LARGE_PN2, "per_n": {}}
+    for n, g in states.groupby("n_particles"):
+        gn = g["shear_modulus"] / g["k_n"] * float(n)
+        big = (g["pn2"] > LARGE_PN2) & (gn > 0)
+        d: dict = {
+            "n_states": int(len(g)),
+            "n_samples": int(len(g.groupby(fit.SAMPLE))),
+            "n_g_nonpositive": int((gn <= 0).sum()),
+        }
+        x, y = np.log(g["pn2"][big].to_numpy(float)), np.log(gn[big].to_numpy(float))
+        if len(x) >= 3 and np.ptp(x) > 0:
+            slope, intercept = np.polyfit(x, y, 1)
+            d |= {"slope": float(slope), "amplitude": float(np.exp(intercept))}
+        out["per_n"][str(int(n))] = d
     return out
 
 

@@ -87,13 +87,14 @@ def moduli(t, plt):
 
 @figure("mech03_collapse")
 def collapse(t, plt):
-    """G N / k_n against p N^2 / k_n per N (Goodrich, Liu & Nagel 2012), unstable states as x."""
+    """G N / k_n against p N^2 / k_n per N (Goodrich, Liu & Nagel 2012), unstable states as x;
+    beside it the fraction unstable to a box strain per decade of p N^2 / k_n, per N."""
     c = t["mechanics_collapse"]
     if c.empty:
         return None
     c = c[(c["pn2"] > 0) & (c["gn"] > 0)]
     colors = value_colors(c["n_particles"], plt, "cividis")
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, (ax, right) = plt.subplots(1, 2, figsize=(11, 4.5))
     for n, g in c.groupby("n_particles"):
         stable = g["strain_stable"] == 1
         ax.loglog(g["pn2"][stable], g["gn"][stable], "o", ms=3, color=colors[n], label=f"N = {n}")
@@ -102,4 +103,14 @@ def collapse(t, plt):
     ax.set_ylabel("G N / k_n")
     ax.set_title("finite-size collapse of G (×: unstable to a box shear)")
     ax.legend(fontsize=7)
+    by_pn2 = t.fits.get("mechanics", {}).get("instability", {}).get("by_pn2", [])
+    for n in sorted({u["n_particles"] for u in by_pn2}):
+        rows = sorted((u["pn2_from"], u["strain_unstable"]) for u in by_pn2 if u["n_particles"] == n)
+        x, y = np.array(rows).T
+        right.semilogx(x * 10**0.5, y, "o-", ms=3, color=colors.get(n), label=f"N = {n}")
+    right.set_xlabel("p N² / k_n (decade centres)")
+    right.set_ylabel("fraction unstable to a box strain")
+    right.set_title("unstable fraction against p N²")
+    right.legend(fontsize=7)
+    fig.tight_layout()
     return fig

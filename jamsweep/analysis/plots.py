@@ -398,6 +398,10 @@ def collapse_panel(ax, table: pd.DataFrame, fit_all: dict, plt) -> None:
         x = np.geomspace(table["pn2"].min(), table["pn2"].max(), 30)
         ax.loglog(x, fit_all["amplitude"] * x ** fit_all["slope"], "k-", lw=0.8)
         ax.loglog(x, fit_all["amplitude"] * x**0.5, "k:", lw=0.8, label="slope 1/2")
+    if "plateau" in fit_all:
+        ax.axhline(fit_all["plateau"], color="0.4", lw=0.8, ls="--", label="plateau")
+    if "meet_pn2" in fit_all:
+        ax.axvline(fit_all["meet_pn2"], color="0.4", lw=0.8, ls="-.", label="branches meet")
     ax.set(xlabel="p N² / k_n", ylabel="N ΔZ,  ΔZ = z − (4 − 4/N_nr)")
     ax.set_title("finite-size collapse (quasistatic states)", fontsize=9)
     ax.legend(fontsize=7)

@@ -416,4 +416,33 @@ def mechanics_lines(m: dict) -> list[str]:
             for u in unstable
         ]
         out += _table(["N", "Δφ from", "states", "strain-unstable", "mode-unstable"], rows)
-    return out
+    return out + mechanics_over_n_lines(m)
+
+
+def mechanics_over_n_lines(m: dict) -> list[str]:
+    """A campaign over N: per N the G N branch (analysis.mechanics.gn_collapse) and the
+    strain-unstable fraction per decade of p N^2 / k_n."""
+    per_n = m.get("collapse", {}).get("per_n", {})
+    if len(per_n) < 2:
+        return []
+    by_pn2 = m.get("instability", {}).get("by_pn2", [])
+    decades = sorted({u["pn2_from"] for u in by_pn2})
+    frac = {(str(u["n_particles"]), u["pn2_from"]): u["strain_unstable"] for u in by_pn2}
+    rows = []
+    for n, d in sorted(per_n.items(), key=lambda kv: int(kv[0])):
+        rows.append(
+            [n, str(d["n_states"]), str(d["n_samples"])]
+            + [format(d[k], ".3g") if k in d else "—" for k in ("slope", "amplitude")]
+            + [str(d["n_g_nonpositive"])]
+            + [f"{frac[n, x]:.2f}" if (n, x) in frac else "" for x in decades]
+        )
+    large = m["collapse"]["large_pn2"]
+    return [
+        "",
+        f"over N: G N / k_n against p N²/k_n (square-root branch above {large:g}) and the "
+        "fraction unstable to a box strain per decade of p N²/k_n:",
+    ] + _table(
+        ["N", "states", "samples", "slope G N", "amplitude", "G ≤ 0"]
+        + [f"{x:.0e}" for x in decades],
+        rows,
+    )
