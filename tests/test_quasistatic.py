@@ -372,9 +372,68 @@ def test_a_stop_during_the_origin_is_honoured_between_its_branches(tmp_path, mon
     (task,) = make_tasks(expand_grid(load_config(cfg)))
     rows = task.execute(tmp_path / "qs")
     assert len(branches) == 1
-    assert rows[0].status == "not started" and "start and phi_J" in rows[0].stop_reason
+    assert rows[0].status == "not started" and "within a chain" in rows[0].stop_reason
     assert {r.status for r in rows} == {"not started"}
     assert not list((tmp_path / "qs").rglob("*.h5")) and not list((tmp_path / "qs").rglob("*.npz"))
+
+
+def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, monkeypatch):
+    """The stop flag while a state minimises (up to minutes at N = 16384, longer than a
+    cluster's grace after SIGTERM): the chain stops after that FIRE chunk, keeps its origin and
+    writes no state; run again, it makes every state bitwise as a chain never stopped."""
+    import dataclasses
+
+    from jamsweep.campaign.config import load_config
+    from jamsweep.campaign.grid import expand_grid
+    from jamsweep.campaign.store import stored_numbers
+    from jamsweep.sim import chain, checkpoint
+    from jamsweep.sim.kernel import fire
+
+    minimisers = chain.minimisers
+
+    def small_chunks(spec):  # these states take ~2000 FIRE steps: several chunks of 500
+        decide_, state_ = minimisers(spec)
+        return decide_, dataclasses.replace(state_, chunk=500)
+
+    monkeypatch.setattr(chain, "minimisers", small_chunks)
+    monkeypatch.setitem(checkpoint.STOP, "requested", False)
+    cfg = load_config(qs_campaign(tmp_path, seeds=(1,)))
+
+    def execute(directory):
+        (task,) = make_tasks(expand_grid(cfg))
+        return task.execute(directory)
+
+    execute(tmp_path / "reference")
+    find, steps, state_chunks = chain.find_origin, fire.fire_steps, []
+
+    def find_then_watch(spec, stop_check=None):
+        origin = find(spec, stop_check)
+        state_chunks.append(0)  # from here on every FIRE chunk is a state's
+        return origin
+
+    def steps_then_stop(*args):
+        out = steps(*args)
+        if state_chunks:
+            state_chunks.append(out[1])
+            checkpoint.STOP["requested"] = True  # what the signal handler does
+        return out
+
+    monkeypatch.setattr(chain, "find_origin", find_then_watch)
+    monkeypatch.setattr(fire, "fire_steps", steps_then_stop)
+    stopped = tmp_path / "stopped"
+    rows = execute(stopped)
+    assert state_chunks == [0, 500]  # one chunk of the first state, then the stop
+    assert rows[0].status == "not started" and "within a chain" in rows[0].stop_reason
+    assert not list(stopped.rglob("*.h5")) and len(list(stopped.rglob("chain-*.npz"))) == 1
+    monkeypatch.setattr(fire, "fire_steps", steps)
+    checkpoint.STOP["requested"] = False
+    execute(stopped)
+    names = sorted(p.name for p in (tmp_path / "reference" / "runs").glob("*.h5"))
+    assert len(names) == 6 and names == sorted(p.name for p in (stopped / "runs").glob("*.h5"))
+    for name in names:
+        assert stored_numbers(stopped / "runs" / name) == stored_numbers(
+            tmp_path / "reference" / "runs" / name
+        ), name
 
 
 def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):

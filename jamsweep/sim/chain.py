@@ -190,13 +190,19 @@ def start_sample(spec: RunSpec) -> RunSpec:
     return sample.model_copy(update={"relax": sample.relax.model_copy(update=fire_now)})
 
 
-def state(spec: RunSpec, origin: Origin, below: qs.Packing | None = None) -> SceneResult:
+def state(
+    spec: RunSpec,
+    origin: Origin,
+    below: qs.Packing | None = None,
+    stop_check: Callable[[], None] | None = None,
+) -> SceneResult:
     """The state of `spec`, compressed from `below` (the state under it in the chain; None: the
-    jamming point's minimum) to phi_J + delta_phi and minimised."""
+    jamming point's minimum) to phi_J + delta_phi and minimised. `stop_check` is called
+    between FIRE chunks and may raise to stop: a stopped state is made again from `below`."""
     _, minimise = minimisers(spec)
     below = origin.jamming_point if below is None else below
     t0 = time.perf_counter()
-    m = minimise(below.at(origin.phi_j + spec.delta_phi))
+    m = minimise(below.at(origin.phi_j + spec.delta_phi), stop_check)
     jp = origin.jamming_point
     zeros = np.zeros((spec.n_particles, 2))
     return _result(

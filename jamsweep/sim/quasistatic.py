@@ -20,6 +20,7 @@ loose tolerance or the energy settles above the floor (Minimiser).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,8 +92,12 @@ class Minimiser:
     chunk: int = 10_000
     skin: float = 0.2
 
-    def __call__(self, packing: Packing) -> Minimum:
-        """Minimise the elastic energy of `packing` at its box, from rest."""
+    def __call__(
+        self, packing: Packing, stop_check: Callable[[], None] | None = None
+    ) -> Minimum:
+        """Minimise the elastic energy of `packing` at its box, from rest. `stop_check` is
+        called between chunks and may raise (sim.errors.Interrupted) to stop there: a state
+        at N = 16384 can take minutes, longer than a cluster's grace period after SIGTERM."""
         st = State.from_arrays(packing.positions, packing.diameters, packing.L, skin=self.skin)
         st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(*st.kernel_arrays(), st.L, self.skin)
         state = np.array([self.dt_max / 10.0, fire.ALPHA_START, 0.0])
@@ -100,6 +105,8 @@ class Minimiser:
         energy = mean_f = fmax = 0.0
         contacts, flat = 0, 0
         while done < self.max_steps:
+            if stop_check is not None and done:
+                stop_check()
             n = min(self.chunk, self.max_steps - done)
             before = energy
             (status, k, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0, dy0) = (

@@ -66,7 +66,7 @@ class ChainMemory:
             self.no_origin = err
             return Made(chain.failed(spec, err))
         try:
-            res = chain.state(spec, origin, below)
+            res = chain.state(spec, origin, below, self.guard.stop_check)
         except SimulationFailure as err:  # this state's minimisation diverged
             return Made(chain.failed(spec, err))
 

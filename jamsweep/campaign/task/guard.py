@@ -122,7 +122,9 @@ class Guard:
     def stop_check(self) -> None:
         """Raise Interrupted (nothing kept) on a stop: for long work between its steps."""
         if self.options.stopping():
-            raise Interrupted("stopped while finding the chain's start and phi_J", kept=False)
+            raise Interrupted(
+                "stopped within a chain (its origin or a state): made again on resume", kept=False
+            )
 
     def checkpointer(self, path: Path) -> Checkpointer:
         """A restart point at `path`, its stale temporaries gone (removed first under force)."""
