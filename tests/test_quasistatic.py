@@ -686,3 +686,31 @@ def test_n_as_a_grid_axis_gives_per_n_fits_and_the_collapse(tmp_path):
     assert set(runs["n_particles"]) == {64, 128}
     show = showcase_runs(runs)
     assert set(show["n_particles"]) == {128} and set(show["seed"]) == {1} and len(show) == 4
+
+
+def test_reduce_leaves_out_states_that_stopped_at_the_fire_cap(tmp_path):
+    """A state whose FIRE stopped at quasistatic.max_steps is not force-balanced: reduce counts
+    it, says why, and fits without it (its chain's other states and phi_J stay)."""
+    import json
+
+    import yaml
+
+    cfg = qs_campaign(tmp_path, name="capped", seeds=(1, 2), n=64)
+    data = yaml.safe_load(cfg.read_text())
+    data["quasistatic"] = {"max_steps": 800}  # these states take ~600-2000 FIRE steps
+    cfg.write_text(yaml.safe_dump(data))
+    run_cli("run", cfg, "-j", "1")
+    import h5py
+
+    capped = 0
+    for p in (tmp_path / "capped" / "runs").glob("*.h5"):
+        with h5py.File(p) as f:
+            capped += f.attrs["stop_reason"] == "fire_max_steps"
+    assert 0 < capped < 12
+    printed = run_cli("reduce", tmp_path / "capped")
+    reason = "stopped at the FIRE step cap (forces not balanced)"
+    assert f"left out: {capped} run{'s' * (capped != 1)} {reason}" in printed
+    runs = pd.read_csv(tmp_path / "capped" / "tables" / "runs.csv")
+    assert len(runs) == 12 - capped and (runs["stop_reason"] != "fire_max_steps").all()
+    fits = json.loads((tmp_path / "capped" / "tables" / "fits.json").read_text())
+    assert fits["counts"]["left_out"] == capped and fits["phi_c"]["1.4"]["n_samples"] == 2

@@ -33,6 +33,7 @@ from jamsweep.analysis.selection import Selection, check_not_mixed, summarise_le
 from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 from jamsweep.files import write_files_atomic
 from jamsweep.sim import observables
+from jamsweep.sim.stops import FIRE_MAX_STEPS
 
 TABLES = "tables"
 # g_plus (docs/physics.md section 6). Its stored value uses the run's fixed fine bins, which are too
@@ -122,7 +123,7 @@ def collect(
     for path in track(paths, len(paths), verb):
         try:
             row = read_row(path)
-            if why := selection.reason_left_out(row):
+            if why := selection.reason_left_out(row) or _not_balanced(row):
                 left_out.append((row["run_id"], why))
                 continue
             if row.get("status") != "complete":
@@ -142,6 +143,13 @@ def collect(
             continue
         rows.append(row | g_plus_columns(arr, row) | mechanics.columns(directory, row))
     return pd.DataFrame(rows), failed, unreadable, arrays, left_out
+
+
+def _not_balanced(row: dict) -> str:
+    """Why a quasistatic state is not a static state ('' if it is): FIRE stopped at its step
+    cap before the forces balanced (seen at N = 16384 and delta_phi = 1e-6)."""
+    capped = row.get("protocol") == "quasistatic" and row.get("stop_reason") == FIRE_MAX_STEPS
+    return "stopped at the FIRE step cap (forces not balanced)" if capped else ""
 
 
 def reduce(

@@ -157,7 +157,11 @@ def summary(fits: dict) -> str:
     out = [
         f"{c.get('complete', 0)} complete runs ({fits.get('observables', '')}); "
         f"{c.get('failed', 0)} failed, {c.get('unreadable', 0)} unreadable"
-        + (f", {c['left_out']} left out by the selection" if c.get("left_out") else ""),
+        + (
+            f", {c['left_out']} left out ({'; '.join(fits['selection']['left_out'])})"
+            if c.get("left_out")
+            else ""
+        ),
         "",
     ]
     out += _table(["quantity", "jamsweep", "report"], main_rows(fits))
