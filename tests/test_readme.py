@@ -138,3 +138,25 @@ def test_readme_mechanics_speed_table_is_the_saved_benchmark_output():
         row = f"| {n} | {n_nr} | {mod} | {spec} |"
         assert row in readme, row
         assert f"| {factor} | {dense} | {b} | {g} | {jax} | {db} | {dg} |" in readme, n
+
+
+def test_readme_origin_table_is_the_saved_benchmark_output():
+    """Each row of the README's origin table is a per-N median line of `python
+    benchmarks/jamming_point.py --origin` as saved in docs/bench/origin.md, and so are the
+    two exponents."""
+    import re
+
+    saved = (ROOT / "docs/bench/origin.md").read_text().split("```")[1]
+    readme = (ROOT / "README.md").read_text()
+    medians = re.findall(
+        r"N = (\d+): median growth run ([\d.]+) s, bisection origin ([\d.na]+) s, growth-start "
+        r"origin ([\d.]+) s; growth start / growth run: median ([\d.]+)",
+        saved,
+    )
+    assert len(medians) == 4
+    for n, run, bisection, grown, ratio in medians:
+        bisection = "—" if bisection == "nan" else bisection
+        assert f"| {n} | {run} | {bisection} | {grown} | {ratio} |" in readme, n
+    for what in ("growth-start origin", "growth run"):
+        slope = re.search(rf"median {what} time ~ N\^([\d.]+)", saved).group(1)
+        assert f"N^{slope}" in readme, what

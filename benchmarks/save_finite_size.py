@@ -1,0 +1,51 @@
+"""Save a reduced finite-size campaign into docs/reproduction: what the README's collapse
+tables are checked against (tests/test_readme.py).
+
+    jamsweep run campaigns/finite-size.yaml -j 2 && jamsweep mechanics results/finite-size -j 2
+    jamsweep reduce results/finite-size --figures
+    python benchmarks/save_finite_size.py [results/finite-size]
+
+Writes docs/reproduction/finite-size-fits.json (its fits.json), and
+docs/reproduction/decades/collapse-N.md: what `jamsweep reduce` prints of the collapse over N
+(N dZ and, with mechanics, G N and the unstable fraction against p N^2 / k_n) and of the fits
+per N; copies the two collapse figures beside it (collapse-N.png, mechanics-N.png).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from jamsweep.analysis.summary import collapse_lines, mechanics_over_n_lines, per_n_lines
+from jamsweep.files import write_text_atomic
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs" / "reproduction"
+FIGURES = {"decades_collapse.png": "collapse-N.png", "mech03_collapse.png": "mechanics-N.png"}
+
+
+def main() -> None:
+    directory = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "results" / "finite-size")
+    fits = json.loads((directory / "tables" / "fits.json").read_text())
+    write_text_atomic(DOCS / "finite-size-fits.json", json.dumps(fits, indent=1) + "\n")
+    c = fits["counts"]
+    lines = [
+        f"`jamsweep reduce {directory.name}` of `campaigns/finite-size.yaml` (ρ = 1.4): "
+        f"{c['complete']} states, {c['failed']} failed, {c['left_out']} left out"
+        + (f" ({'; '.join(fits['selection']['left_out'])})" if c["left_out"] else "")
+        + ". Saved by `python benchmarks/save_finite_size.py`.",
+        *collapse_lines(fits.get("collapse", {})),
+        *mechanics_over_n_lines(fits.get("mechanics", {})),
+        *per_n_lines(fits.get("per_n", {})),
+    ]
+    write_text_atomic(DOCS / "decades" / "collapse-N.md", "\n".join(lines) + "\n")
+    for name, saved in FIGURES.items():
+        if (directory / "figures" / name).exists():
+            shutil.copyfile(directory / "figures" / name, DOCS / "decades" / saved)
+    print(f"saved {directory} into {DOCS.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
