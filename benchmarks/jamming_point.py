@@ -21,9 +21,10 @@ step given (e.g. --sweep-dt 0.02 0.035 0.06 0.1, in t_c(S-S): 2, 3.5, 6 and 10 h
 With --origin, the cost of a chain's origin (start packing + phi_J to quasistatic.resolution)
 per N and seed against one independent growth run of the same sample at phi = 0.85, for each
 quasistatic.start: `bisection` (the default; only up to --bisection-max-n) and `growth` (one
-growth run at start_phi, its end minimised by FIRE: quasistatic.start_relax). Per row: the wall times, their ratio to the growth run, phi_J and
-the growth start's phi_J shift from the bisection start's; then per N the medians, and the
-exponent of the median origin time in N (least squares in log-log).
+growth run at start_phi, its end minimised by FIRE: quasistatic.start_relax). Per row: the
+wall times, their ratio to the growth run, phi_J and the growth start's phi_J shift from the
+bisection start's; then per N the medians, and the exponent of the median origin time in N
+(least squares in log-log).
 """
 
 from __future__ import annotations

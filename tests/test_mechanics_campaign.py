@@ -226,3 +226,29 @@ def test_docs_schema_names_everything_in_a_mechanics_file(campaign):
     assert in_file <= documented, in_file - documented
     table_names = set(re.findall(r"^\| `([\w/]+)`", section, flags=re.M))
     assert table_names <= in_file | {"dos/edges", "dos/values"}, table_names - in_file
+
+
+def test_full_spectrum_max_n_keeps_the_stability_and_drops_only_the_full_spectrum(
+    campaign, tmp_path
+):
+    """--full-spectrum-max-n below the networks' size: the lowest modes only, so the same
+    stability verdicts and lowest eigenvalues, no D(omega) (a full spectrum is (2N)^3)."""
+    import shutil
+
+    out = tmp_path / "qs"
+    shutil.copytree(campaign["qs"], out, ignore=shutil.ignore_patterns("mechanics"))
+    full = tmp_path / "full"
+    shutil.copytree(campaign["qs"], full, ignore=shutil.ignore_patterns("mechanics"))
+    assert cli("mechanics", full).exit_code == 0
+    done = cli("mechanics", out, "--full-spectrum-max-n", "8")
+    assert done.exit_code == 0, done.output
+    for path in sorted((out / "mechanics").glob("*.h5")):
+        low, whole = read_mechanics(path), read_mechanics(full / "mechanics" / path.name)
+        assert low.scalars["spectrum_complete"] == 0 and whole.scalars["spectrum_complete"] == 1
+        for key in ("bulk_modulus", "shear_modulus", "strain_stable", "negative_modes"):
+            assert low.scalars[key] == pytest.approx(whole.scalars[key], rel=1e-9), key
+        k = len(low.arrays["omega2"])
+        assert 0 < k < len(whole.arrays["omega2"])
+        np.testing.assert_allclose(low.arrays["omega2"], whole.arrays["omega2"][:k], atol=1e-9)
+    assert cli("reduce", out).exit_code == 0
+    assert (out / "tables" / "mechanics_dos.csv").read_text().strip() == ""  # no D(omega)

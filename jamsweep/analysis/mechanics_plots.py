@@ -105,8 +105,10 @@ def collapse(t, plt):
     ax.legend(fontsize=7)
     by_pn2 = t.fits.get("mechanics", {}).get("instability", {}).get("by_pn2", [])
     for n in sorted({u["n_particles"] for u in by_pn2}):
-        rows = sorted((u["pn2_from"], u["strain_unstable"]) for u in by_pn2 if u["n_particles"] == n)
-        x, y = np.array(rows).T
+        mine = sorted(
+            (u["pn2_from"], u["strain_unstable"]) for u in by_pn2 if u["n_particles"] == n
+        )
+        x, y = np.array(mine).T
         right.semilogx(x * 10**0.5, y, "o-", ms=3, color=colors.get(n), label=f"N = {n}")
     right.set_xlabel("p N² / k_n (decade centres)")
     right.set_ylabel("fraction unstable to a box strain")

@@ -48,11 +48,15 @@ class Mechanics:
         return self.scalars[name]
 
 
-def mechanics(source, diameters=None, box=None, k_n: float | None = None) -> Mechanics:
+def mechanics(
+    source, diameters=None, box=None, k_n: float | None = None, dense_limit: int | None = None
+) -> Mechanics:
     """Elastic constants, stability and modes of a static state: `mechanics("DIR/runs/<id>.h5")`
     from a run file's final state, or `mechanics(positions, diameters, box, k_n)` from arrays
-    (box: a side L or (Lx, Ly)). Computed, never read from a mechanics file."""
-    from jamsweep.sim.mechanics import measure
+    (box: a side L or (Lx, Ly)). Computed, never read from a mechanics file. Every eigenvalue
+    up to `dense_limit` network particles (default sim.mechanics.modes.DENSE_LIMIT), the
+    lowest modes only above."""
+    from jamsweep.sim.mechanics import DENSE_LIMIT, measure
 
     if isinstance(source, str | Path):
         state = read_final(Path(source))
@@ -61,7 +65,8 @@ def mechanics(source, diameters=None, box=None, k_n: float | None = None) -> Mec
         if diameters is None or box is None or k_n is None:
             raise TypeError("mechanics(positions, diameters, box, k_n): all four are needed")
         args = (np.asarray(source, float), np.asarray(diameters, float), box, float(k_n))
-    return Mechanics(*measure(*args))
+    limit = DENSE_LIMIT if dense_limit is None else dense_limit
+    return Mechanics(*measure(*args, dense_limit=limit))
 
 
 def write_mechanics(directory: Path, run_id: str, result: Mechanics, source: dict) -> Path:

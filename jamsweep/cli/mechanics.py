@@ -11,6 +11,7 @@ from typing import Annotated
 import typer
 
 from jamsweep.cli.common import load_or_exit
+from jamsweep.sim.mechanics.modes import DENSE_LIMIT
 
 
 def mechanics(
@@ -26,6 +27,14 @@ def mechanics(
     max_wall: Annotated[
         str | None, typer.Option(help="budget (e.g. 3h): finish what fits, start no more, exit 0")
     ] = None,
+    full_spectrum_max_n: Annotated[
+        int,
+        typer.Option(
+            min=2,
+            help="every eigenvalue (D(omega), omega*) up to this many network particles; the "
+            "lowest modes only above (a full spectrum costs ~(2N)^3: 55 s at N = 4096)",
+        ),
+    ] = DENSE_LIMIT,
 ) -> None:
     """Compute the mechanics of every complete static run in DIR.
 
@@ -73,7 +82,7 @@ def mechanics(
         return
     deadline = None if budget is None else time.time() + budget
     rows = execute_tasks(
-        [MechanicsTask([s]) for s in todo],
+        [MechanicsTask([s], full_spectrum_max_n) for s in todo],
         directory,
         f"{cfg.name} mechanics",
         jobs,

@@ -92,9 +92,7 @@ class Minimiser:
     chunk: int = 10_000
     skin: float = 0.2
 
-    def __call__(
-        self, packing: Packing, stop_check: Callable[[], None] | None = None
-    ) -> Minimum:
+    def __call__(self, packing: Packing, stop_check: Callable[[], None] | None = None) -> Minimum:
         """Minimise the elastic energy of `packing` at its box, from rest. `stop_check` is
         called between chunks and may raise (sim.errors.Interrupted) to stop there: a state
         at N = 16384 can take minutes, longer than a cluster's grace period after SIGTERM."""

@@ -4,6 +4,7 @@ wall-time budget, stale temporaries, atomic write, one row); the run files are o
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from jamsweep.campaign.mechanics import (
@@ -59,9 +60,12 @@ def verdict(s: dict) -> str:
     return "stable" if not bad else ", ".join(bad)
 
 
+@dataclass
 class MechanicsTask(Task):
-    """The mechanics of complete static runs, one file each."""
+    """The mechanics of complete static runs, one file each; every eigenvalue up to
+    `dense_limit` network particles, the lowest modes only above."""
 
+    dense_limit: int = DENSE_LIMIT
     kind = "mechanics"
     product = MechanicsFiles()
 
@@ -70,7 +74,7 @@ class MechanicsTask(Task):
         (2N)^3 dominates up to N = 4096 (about 0.1 s at N = 512, measured), the sparse solves
         beyond."""
         return sum(
-            int(0.025 * min(s.n_particles, DENSE_LIMIT) ** 3 + 2000 * s.n_particles)
+            int(0.025 * min(s.n_particles, self.dense_limit) ** 3 + 2000 * s.n_particles)
             for s in self.specs
         )
 
@@ -78,6 +82,7 @@ class MechanicsTask(Task):
         rows = []
         for k, spec in enumerate(self.specs, 1):
             run = run_path(guard.directory, spec.run_id)
-            rows.append(guard.run(spec, lambda run=run: Made(mechanics(run))))
+            made = lambda run=run: Made(mechanics(run, dense_limit=self.dense_limit))  # noqa: E731
+            rows.append(guard.run(spec, made))
             self._log(guard.options, k, rows[-1])
         return rows
