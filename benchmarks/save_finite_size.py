@@ -40,11 +40,43 @@ def main() -> None:
         *mechanics_over_n_lines(fits.get("mechanics", {})),
         *per_n_lines(fits.get("per_n", {})),
     ]
+    lines += ["", "cost on this machine (core-minutes, from the run files' wall times):"]
+    lines += cost_lines(directory)
     write_text_atomic(DOCS / "decades" / "collapse-N.md", "\n".join(lines) + "\n")
     for name, saved in FIGURES.items():
         if (directory / "figures" / name).exists():
             shutil.copyfile(directory / "figures" / name, DOCS / "decades" / saved)
     print(f"saved {directory} into {DOCS.relative_to(ROOT)}")
+
+
+def cost_lines(directory: Path) -> list[str]:
+    """Per N: chains, states, and the core-minutes of the origins (one per chain) and of the
+    states, from each state's wall_seconds and its chain's origin_seconds."""
+    import h5py
+
+    from jamsweep.analysis.summary import _table
+    from jamsweep.campaign.store import RUNS
+
+    per_n: dict[int, dict] = {}
+    for path in sorted((directory / RUNS).glob("*.h5")):
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            if a.get("status") != "complete":
+                continue
+            d = per_n.setdefault(int(a["n_particles"]), {"origins": {}, "states": 0, "s": 0.0})
+            d["origins"][int(a["seed"])] = float(a["origin_seconds"])
+            d["states"] += 1
+            d["s"] += float(a["wall_seconds"])
+    rows, total = [], 0.0
+    for n, d in sorted(per_n.items()):
+        origin = sum(d["origins"].values())
+        total += origin + d["s"]
+        rows.append(
+            [str(n), str(len(d["origins"])), str(d["states"]), f"{origin / 60:.1f}",
+             f"{d['s'] / 60:.1f}", f"{(origin + d['s']) / 60:.1f}"]
+        )  # fmt: skip
+    rows.append(["all", "", "", "", "", f"{total / 60:.1f}"])
+    return _table(["N", "chains", "states", "origins", "states", "total"], rows)
 
 
 if __name__ == "__main__":

@@ -106,11 +106,30 @@ def test_readme_decades_window_scan_corrections_and_relations_are_what_reduce_pr
     assert "| 1e-06 ≤ Δφ ≤ 1e-01, p N²/k_n > 10 (the rule) |" in section  # the rule is marked
 
 
-def test_readme_collapse_table_is_the_saved_collapse_output():
-    saved = (ROOT / "docs/reproduction/decades/collapse-N.md").read_text()
-    table = _first_table((ROOT / "README.md").read_text(), "#### Finite-size collapse")
-    assert len(table) >= 6
-    assert table == [line for line in saved.splitlines() if line.startswith("|")]
+def test_readme_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
+    """docs/reproduction/decades/collapse-N.md holds what `reduce` prints of the committed
+    finite-size fits (the N dZ collapse, G N and the unstable fraction over N, the fits per N)
+    and the cost table; the README's collapse section quotes its tables."""
+    from jamsweep.analysis.summary import collapse_lines, mechanics_over_n_lines, per_n_lines
+
+    fits = json.loads((ROOT / "docs/reproduction/finite-size-fits.json").read_text())
+    saved = (ROOT / "docs/reproduction/decades/collapse-N.md").read_text().splitlines()
+    printed = (
+        collapse_lines(fits["collapse"])
+        + mechanics_over_n_lines(fits["mechanics"])
+        + per_n_lines(fits["per_n"])
+    )
+    assert len([line for line in printed if line.startswith("|")]) > 25
+    missing = [line for line in printed if line and line not in saved]
+    assert not missing, "collapse-N.md out of date with finite-size-fits.json:\n" + "\n".join(
+        missing
+    )
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("#### Finite-size collapse") :]
+    section = section[: section.index("\n## ")]
+    quoted = [line for line in section.splitlines() if line.startswith("|")]
+    assert len(quoted) >= 12
+    assert [line for line in quoted if line not in saved] == []
 
 
 def test_readme_mechanics_tables_are_what_reduce_prints():
