@@ -11,7 +11,6 @@ from typing import Annotated
 import typer
 
 from jamsweep.cli.common import load_or_exit
-from jamsweep.sim.mechanics.modes import DENSE_LIMIT
 
 
 def mechanics(
@@ -28,13 +27,14 @@ def mechanics(
         str | None, typer.Option(help="budget (e.g. 3h): finish what fits, start no more, exit 0")
     ] = None,
     full_spectrum_max_n: Annotated[
-        int,
+        int | None,
         typer.Option(
             min=2,
-            help="every eigenvalue (D(omega), omega*) up to this many network particles; the "
-            "lowest modes only above (a full spectrum costs ~(2N)^3: 55 s at N = 4096)",
+            help="every eigenvalue (D(omega), omega*) up to this many network particles, the "
+            "lowest modes only above [default: 4096, sim.mechanics.modes.DENSE_LIMIT]; a full "
+            "spectrum costs ~(2N)^3: 55 s at N = 4096",
         ),
-    ] = DENSE_LIMIT,
+    ] = None,
 ) -> None:
     """Compute the mechanics of every complete static run in DIR.
 
@@ -51,6 +51,7 @@ def mechanics(
     from jamsweep.campaign.task import MechanicsTask, Status
     from jamsweep.cli.execute import execute_tasks
     from jamsweep.cli.parsing import parse_duration, select_shard, which_shard
+    from jamsweep.sim.mechanics.modes import DENSE_LIMIT
 
     campaign = directory / CAMPAIGN_FILE
     if not campaign.exists():
@@ -82,7 +83,7 @@ def mechanics(
         return
     deadline = None if budget is None else time.time() + budget
     rows = execute_tasks(
-        [MechanicsTask([s], full_spectrum_max_n) for s in todo],
+        [MechanicsTask([s], full_spectrum_max_n or DENSE_LIMIT) for s in todo],
         directory,
         f"{cfg.name} mechanics",
         jobs,
