@@ -54,7 +54,7 @@ def cost_lines(directory: Path) -> list[str]:
     states, from each state's wall_seconds and its chain's origin_seconds."""
     import h5py
 
-    from jamsweep.analysis.summary import _table
+    from jamsweep.analysis.markdown import table
     from jamsweep.campaign.store import RUNS
 
     per_n: dict[int, dict] = {}
@@ -76,7 +76,7 @@ def cost_lines(directory: Path) -> list[str]:
              f"{d['s'] / 60:.1f}", f"{(origin + d['s']) / 60:.1f}"]
         )  # fmt: skip
     rows.append(["all", "", "", "", "", f"{total / 60:.1f}"])
-    return _table(["N", "chains", "states", "origins", "states", "total"], rows)
+    return table(["N", "chains", "states", "origins", "states", "total"], rows)
 
 
 if __name__ == "__main__":
