@@ -124,21 +124,19 @@ class Origin:
 
 def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> Origin:
     """Steps 1 and 2 for the sample of `spec` (any state of the chain). `stop_check` is called
-    before every branch of the start bisection and every trial of the phi_J search, and may
-    raise (sim.errors.Interrupted) to stop there: at N = 4096 the origin takes minutes."""
+    before every branch of the start bisection and every FIRE chunk of the phi_J search, and
+    may raise (sim.errors.Interrupted) to stop there: at N = 16384 the origin takes minutes."""
     t0 = time.perf_counter()
     q = spec.quasistatic
     res = grown_start(spec, stop_check) if q.start == "growth" else bisected_start(spec, stop_check)
     start = qs.Packing(res.final_positions, res.diameters, res.box_length)
     decide, _ = minimisers(spec)
-
-    def decide_unless_stopped(packing: qs.Packing) -> qs.Minimum:
-        if stop_check is not None:
-            stop_check()
-        return decide(packing)
-
     jp = qs.find_jamming_point(
-        start, decide_unless_stopped, q.resolution, first_step=q.first_step, marginal=q.marginal
+        start,
+        lambda packing: decide(packing, stop_check),  # stoppable before each FIRE chunk
+        q.resolution,
+        first_step=q.first_step,
+        marginal=q.marginal,
     )
     return Origin(
         phi_j=jp.phi_j,

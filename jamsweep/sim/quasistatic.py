@@ -94,7 +94,7 @@ class Minimiser:
 
     def __call__(self, packing: Packing, stop_check: Callable[[], None] | None = None) -> Minimum:
         """Minimise the elastic energy of `packing` at its box, from rest. `stop_check` is
-        called between chunks and may raise (sim.errors.Interrupted) to stop there: a state
+        called before each chunk and may raise (sim.errors.Interrupted) to stop there: a state
         at N = 16384 can take minutes, longer than a cluster's grace period after SIGTERM."""
         st = State.from_arrays(packing.positions, packing.diameters, packing.L, skin=self.skin)
         st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(*st.kernel_arrays(), st.L, self.skin)
@@ -103,7 +103,7 @@ class Minimiser:
         energy = mean_f = fmax = 0.0
         contacts, flat = 0, 0
         while done < self.max_steps:
-            if stop_check is not None and done:
+            if stop_check is not None:
                 stop_check()
             n = min(self.chunk, self.max_steps - done)
             before = energy
