@@ -5,8 +5,9 @@ BIN := $(VENV)/bin
 # the demo needs the package and its plotting extra; the tests need the test tools too
 DEMO_STAMP := $(VENV)/.installed-demo
 STAMP := $(VENV)/.installed-dev
+DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: demo test test-slow stress bench lint clean clean-cache
+.PHONY: demo test docs test-slow stress bench lint clean clean-cache
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -28,6 +29,15 @@ demo: $(DEMO_STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow and not stress"
 
+# the site, into site/: strict, so a broken link, an anchor, a page left out of the nav or an API
+# name that does not resolve is an error (mkdocs.yml). Builds offline.
+$(DOCS_STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[docs]'
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
+
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow  # hybrid vs long damped runs near phi_c, the whole demo: ~4 min
 
@@ -46,4 +56,4 @@ clean-cache:
 	find jamsweep -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-cache
-	rm -rf $(VENV) results .pytest_cache jamsweep.egg-info
+	rm -rf $(VENV) results site .pytest_cache jamsweep.egg-info
