@@ -158,10 +158,37 @@ def reduce(
     track: Track = _no_track,
     selection: Selection | None = None,
 ) -> Reduced:
-    """The runs of a campaign directory reduced into tables and fits (what `jamsweep reduce`
-    writes and prints): all of them, or those `selection` takes (a config's runs, --where
-    filters). Runs that mix protocols are refused unless the selection allows it. `binning`
-    recomputes the observables from /final with those g(xi) bins."""
+    """The runs of a campaign directory reduced into tables and fits, as `jamsweep reduce`
+    writes and prints them (docs/reduce.md).
+
+    Parameters
+    ----------
+    directory
+        The campaign's output directory (holding `runs/`).
+    binning
+        Recompute the observables from each run's final state with these g(xi) bins instead
+        of reading the stored ones.
+    track
+        Called with each run as it is read (a progress bar).
+    selection
+        Which runs to take (a config's runs, `--where` filters); all by default. Runs that mix
+        protocols or results versions are refused unless the selection allows it.
+
+    Returns
+    -------
+    Reduced
+        `.runs` (one row per run), `.samples` (phi_c per sample), `.per_rho`, `.fits` (what
+        `fits.json` holds), and the failed, unreadable and left-out runs.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> red = jamsweep.reduce("results/demo")  # after `make demo`
+    >>> list(red.samples.columns[:5])
+    ['rho', 'seed', 'n_particles', 'n_runs', 'method']
+    >>> red.fits["phi_c_method"].split(":")[0]
+    'z_jump'
+    """
     directory = Path(directory)
     selection = selection or Selection()
     runs, failed, unreadable, arrays, left_out = collect(directory, binning, track, selection)

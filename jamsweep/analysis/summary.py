@@ -118,7 +118,26 @@ def amplitude_rows(fits: dict) -> tuple[list[str], list[list[str]]]:
 
 
 def summary(fits: dict) -> str:
-    """The whole summary, as printed by `jamsweep reduce`."""
+    """The whole summary of a reduction, as `jamsweep reduce` prints it.
+
+    Parameters
+    ----------
+    fits
+        `Reduced.fits`, or a campaign's `fits.json` read back.
+
+    Returns
+    -------
+    str
+        Markdown tables: phi_c, the weighted-sum fit, exponents, amplitudes, force fits, and
+        the decades and mechanics tables where the campaign has them.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> text = jamsweep.summary(jamsweep.reduce("results/demo").fits)  # after `make demo`
+    >>> text.splitlines()[0].endswith("0 failed, 0 unreadable")
+    True
+    """
     c = fits.get("counts", {})
     out = [
         f"{c.get('complete', 0)} complete runs ({fits.get('observables', '')}); "

@@ -18,7 +18,17 @@ from jamsweep.sim.settings import FrozenModel, Integration, Observables, QuasiSt
 
 
 class ConfigError(ValueError):
-    """A config file that cannot be used; the message names the file and the field."""
+    """A config that cannot be used; the message names the file, the field and what was expected.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> jamsweep.parse_config({"grid": {"rho": [0.5]}}, "mine.yaml")
+    Traceback (most recent call last):
+        ...
+    jamsweep.campaign.config.ConfigError: mine.yaml: invalid configuration (1 error(s))
+      grid: Value error, grid.rho must be >= 1 (sigma_L/sigma_S), got [0.5]
+    """
 
 
 # Largest damping ratio zeta = eta_0 / sqrt(k_n / m_ij) accepted (for the S-S pair, the most
@@ -154,6 +164,20 @@ class Record(FrozenModel):
 
 
 class Config(FrozenModel):
+    """A whole campaign: the protocol, the grid of runs and every physical and numerical setting.
+
+    Immutable and complete: every key has a default (`configs/example.yaml` lists them all with
+    comments), unknown keys are errors. Made by `load_config` or `parse_config`; expanded into
+    runs by `expand_grid`.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> cfg = jamsweep.load_config("configs/demo.yaml")
+    >>> cfg.protocol, cfg.grid.rho_values(), cfg.n_values()
+    ('independent', [1.4, 2.4], [512])
+    """
+
     name: str = "campaign"
     output: Path = Path("results/campaign")
     protocol: Literal["independent", "shared-growth", "quasistatic"] = Field(
@@ -244,7 +268,33 @@ def _format_error(path: Path, err: ValidationError) -> str:
 
 
 def parse_config(data: object, source: Path | str = "<config>") -> Config:
-    """Validate a mapping (parsed YAML) into a Config; ConfigError names the source and field."""
+    """Validate a mapping (a parsed YAML file, or one built in Python) into a Config.
+
+    Parameters
+    ----------
+    data
+        The config's keys, nested as in the YAML file; None is the all-defaults config.
+    source
+        What error messages call the config (its file name).
+
+    Returns
+    -------
+    Config
+        The validated, immutable config with every default filled in.
+
+    Raises
+    ------
+    ConfigError
+        If `data` is not a mapping or a field is unknown or invalid; the message names
+        `source`, the field and what was expected.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> cfg = jamsweep.parse_config({"system": {"n_particles": 256}, "grid": {"rho": [1.4]}})
+    >>> cfg.n_values(), cfg.grid.rho_values()
+    ([256], [1.4])
+    """
     source = Path(source)
     if data is None:
         data = {}
@@ -259,7 +309,31 @@ def parse_config(data: object, source: Path | str = "<config>") -> Config:
 
 
 def load_config(path: Path | str) -> Config:
-    """Read and validate a YAML campaign config. Raises ConfigError (file, field, expectation)."""
+    """Read and validate a YAML campaign config.
+
+    Parameters
+    ----------
+    path
+        The YAML file (`configs/example.yaml` lists every key).
+
+    Returns
+    -------
+    Config
+        The validated, immutable config.
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read, is not YAML, or a field is invalid; the message names the
+        file, the field and what was expected.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> cfg = jamsweep.load_config("configs/demo.yaml")
+    >>> cfg.name, cfg.system.n_particles
+    ('demo', 512)
+    """
     path = Path(path)
     try:
         text = path.read_text()

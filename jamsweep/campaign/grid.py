@@ -7,8 +7,26 @@ from jamsweep.sim.spec import RunSpec
 
 
 def expand_grid(config: Config) -> list[RunSpec]:
-    """All (N, rho, phi, seed) runs of a campaign, ordered N, then rho, then seed, then phi
-    (quasistatic: delta_phi instead of phi)."""
+    """Every run of a campaign: one resolved RunSpec per (N, rho, seed, phi) of its grid.
+
+    Parameters
+    ----------
+    config
+        The campaign (`load_config`, `parse_config`).
+
+    Returns
+    -------
+    list[RunSpec]
+        Ordered by N, then rho, then seed, then phi (quasistatic: delta_phi, the state's
+        distance to its sample's phi_J, instead of phi).
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> specs = jamsweep.expand_grid(jamsweep.load_config("configs/demo.yaml"))
+    >>> len(specs), specs[0].rho, specs[0].seed, specs[0].phi
+    (44, 1.4, 1, 0.83)
+    """
     return [spec for n in config.n_values() for spec in _expand(config, n)]
 
 

@@ -51,11 +51,37 @@ class Mechanics:
 def mechanics(
     source, diameters=None, box=None, k_n: float | None = None, dense_limit: int | None = None
 ) -> Mechanics:
-    """Elastic constants, stability and modes of a static state: `mechanics("DIR/runs/<id>.h5")`
-    from a run file's final state, or `mechanics(positions, diameters, box, k_n)` from arrays
-    (box: a side L or (Lx, Ly)). Computed, never read from a mechanics file. Every eigenvalue
-    up to `dense_limit` network particles (default sim.mechanics.modes.DENSE_LIMIT), the
-    lowest modes only above."""
+    """Elastic constants, stability and vibrational modes of a static state.
+
+    Computed here, never read from a mechanics file (`jamsweep mechanics DIR` stores them).
+
+    Parameters
+    ----------
+    source
+        A run file (`DIR/runs/<run_id>.h5`: its final state), or the (N, 2) positions.
+    diameters, box, k_n
+        With positions only: the (N,) diameters, the periodic box (a side L or (Lx, Ly)) and
+        the spring constant.
+    dense_limit
+        Every eigenvalue of the Hessian up to this many network particles, the lowest modes
+        only above (default `jamsweep.sim.mechanics.DENSE_LIMIT`).
+
+    Returns
+    -------
+    Mechanics
+        `result["bulk_modulus"]`, `result["shear_modulus"]`, `result["strain_stable"]` and
+        the other scalars of `result.scalars` (docs/physics.md, mechanics), and
+        `result.arrays`: the squared frequencies `omega2`, their participation ratios and
+        the density of states `dos/edges`, `dos/values`.
+
+    Examples
+    --------
+    >>> import glob, jamsweep
+    >>> path = sorted(glob.glob("results/demo/runs/*.h5"))[-1]  # after `make demo`
+    >>> result = jamsweep.mechanics(path)
+    >>> bool(result["bulk_modulus"] > 0), result["n_network"] > 0
+    (True, True)
+    """
     from jamsweep.sim.mechanics import DENSE_LIMIT, measure
 
     if isinstance(source, str | Path):

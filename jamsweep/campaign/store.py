@@ -340,7 +340,33 @@ def read_final(path: Path) -> dict:
 
 
 def read_run(path: Path | str) -> dict:
-    """Everything in a run file as plain Python/numpy objects (for tests and analysis)."""
+    """Everything in a run file as plain Python and numpy objects.
+
+    Parameters
+    ----------
+    path
+        A run file, `DIR/runs/<run_id>.h5` (its schema: docs/hdf5.md).
+
+    Returns
+    -------
+    dict
+        `"attrs"`: the file's attributes (spec, provenance, how the run ended); every dataset
+        under its path (`"final/positions"`, `"series/pressure"`, ...); a group's attributes
+        under `"<group>@attrs"` (`"final@attrs"`: the final observables).
+
+    Raises
+    ------
+    StoreError
+        If the file is missing, unreadable or not a run file of a known schema.
+
+    Examples
+    --------
+    >>> import glob, jamsweep
+    >>> path = sorted(glob.glob("results/demo/runs/*.h5"))[0]  # after `make demo`
+    >>> data = jamsweep.read_run(path)
+    >>> data["attrs"]["status"], data["final/positions"].shape[1]
+    ('complete', 2)
+    """
     path = Path(path)
     read_info(path)
     out: dict = {}

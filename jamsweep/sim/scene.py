@@ -35,6 +35,22 @@ from jamsweep.sim.stops import (
 
 @dataclass
 class SceneResult:
+    """One run's outcome, as `run_scene` returns it and a run file stores it.
+
+    Lengths are in l_u (the small disk's diameter), times in t_u (docs/physics.md, units);
+    positions are (N, 2) arrays in a periodic box of side `box_length`.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> cfg = jamsweep.parse_config(
+    ...     {"system": {"n_particles": 64}, "grid": {"rho": [1.4], "phi": [0.86], "seeds": [1]}}
+    ... )
+    >>> result = jamsweep.run_scene(jamsweep.expand_grid(cfg)[0])
+    >>> result.stop_reason, result.final["pressure"] > 0
+    ('force_tolerance', True)
+    """
+
     spec: RunSpec
     status: str  # "complete" or "failed"
     stop_reason: str

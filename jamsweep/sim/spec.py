@@ -28,7 +28,19 @@ RELAX_KEYS_USED = {
 
 
 class RunSpec(BaseModel):
-    """Everything one run needs, resolved. The kernel driver receives this, never the YAML."""
+    """Everything one run needs, resolved: the kernel driver receives this, never the YAML.
+
+    Made by `expand_grid`; immutable. `run_id` (a hash of the fields that define the run's
+    physics) names its file `DIR/runs/<run_id>.h5`.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> spec = jamsweep.expand_grid(jamsweep.load_config("configs/demo.yaml"))[0]
+    >>> spec.n_particles, spec.protocol, spec.relax.method
+    (512, 'independent', 'hybrid')
+    >>> smaller = spec.model_copy(update={"n_particles": 64})  # a variant of one run
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
