@@ -53,16 +53,30 @@ markdown_extensions:
 
 nav:
   - Home: index.md
+  - Tutorial: tutorial.md
+  - User guide:
+      - Configs: guide/config.md
+      - Quasistatic states: guide/quasistatic.md
+      - Campaigns on a laptop, SLURM and Dask: guide/campaigns.md
+      - Reducing and selecting: reduce.md
+      - Run files (HDF5): hdf5.md
+      - Export to OVITO: guide/export.md
+      - From Python: guide/python.md
+  - Results:
+      - The report on a laptop: results/laptop.md
+      - Critical scaling over decades: results/decades.md
+      - Finite-size collapse: results/finite-size.md
+      - Mechanics of the jammed states: results/mechanics.md
   - Physics and reproduction:
       - The specification: physics.md
       - The protocol of one run: protocol.md
-      - What reduce computes: reduce.md
-      - Accuracy: accuracy.md
       - The report's numbers, explained: reproduction.md
       - What controls φ_c: reproduction/control-map.md
-  - Reference:
-      - Run files (HDF5): hdf5.md
-      - Python API: api.md
+      - Accuracy benches: accuracy.md
+  - Performance and accuracy: performance.md
+  - Known limits: limits.md
+  - Development: development.md
+  - API reference: api.md
   - Saved outputs:
       - Benchmarks:
           - Mechanics speed: bench/mechanics.md

@@ -1,4 +1,4 @@
-"""Save a reduced decades campaign into docs/reproduction: what the README's decades and
+"""Save a reduced decades campaign into docs/reproduction: what the decades and
 mechanics tables are checked against (tests/test_readme.py).
 
     jamsweep run campaigns/decades.yaml -j 2 && jamsweep mechanics results/decades -j 2

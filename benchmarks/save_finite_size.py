@@ -1,4 +1,4 @@
-"""Save a reduced finite-size campaign into docs/reproduction: what the README's collapse
+"""Save a reduced finite-size campaign into docs/reproduction: what the finite-size page's collapse
 tables are checked against (tests/test_readme.py).
 
     jamsweep run campaigns/finite-size.yaml -j 2 && jamsweep mechanics results/finite-size -j 2

@@ -1,6 +1,6 @@
 """jamsweep: size-ratio x area-fraction campaigns of DEM jamming runs of 2D bidisperse disks.
 
-The few names a notebook needs (README.md, "From Python"):
+The few names a notebook needs (docs/guide/python.md; the API reference: docs/api.md):
 
     import jamsweep
     cfg = jamsweep.load_config("configs/demo.yaml")      # validated Config

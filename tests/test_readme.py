@@ -1,4 +1,5 @@
-"""The README's reproduction tables are what `jamsweep reduce` prints for the committed fits."""
+"""The README's and the documentation's tables are what `jamsweep reduce` prints for the committed
+fits, and what the benchmarks saved."""
 
 import json
 from pathlib import Path
@@ -8,15 +9,20 @@ import pytest
 from jamsweep.analysis.summary import summary
 
 ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
 
 
-def test_readme_laptop_tables_are_what_reduce_prints():
+def _page(name: str) -> str:
+    return (DOCS / name).read_text()
+
+
+def test_laptop_tables_are_what_reduce_prints():
     fits = json.loads((ROOT / "docs/reproduction/laptop-fits.json").read_text())
-    readme = (ROOT / "README.md").read_text()
+    readme = _page("results/laptop.md")
     table_lines = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table_lines) > 40
     missing = [line for line in table_lines if line not in readme]
-    assert not missing, "README out of date with docs/reproduction/laptop-fits.json:\n" + "\n".join(
+    assert not missing, "results/laptop.md out of date with laptop-fits.json:\n" + "\n".join(
         missing
     )
 
@@ -46,6 +52,39 @@ def test_readme_demo_table_is_what_the_demo_prints():
 
 
 @pytest.mark.slow
+def _cells(line: str) -> list[str]:
+    return [cell.strip() for cell in line.strip().strip("|").split("|")]
+
+
+# the committed fits behind each results page the README's headline table points to
+HEADLINE_FITS = {
+    "docs/results/laptop.md": "laptop-fits.json",
+    "docs/results/decades.md": "decades-fits.json",
+    "docs/results/mechanics.md": "mechanics-fits.json",
+}
+
+
+def test_readme_headline_table_is_what_reduce_prints():
+    """Every row of the README's headline table is a row `reduce` prints for the fits behind the
+    page it points to (cells compared, the padding aside); the finite-size row is the pooled
+    meeting point of the committed collapse."""
+    from jamsweep.analysis.summary import collapse_lines, mechanics_lines
+
+    table = _first_table((ROOT / "README.md").read_text(), "## Headline results")[2:]
+    assert len(table) >= 12
+    for line in table:
+        *cells, page = _cells(line)
+        target = page.split("](")[1].rstrip(")")
+        if target == "docs/results/finite-size.md":
+            fits = json.loads((DOCS / "reproduction/finite-size-fits.json").read_text())
+            pooled = next(c for c in collapse_lines(fits["collapse"]) if c.startswith("| all"))
+            assert _cells(pooled)[-1] == cells[1], line
+            continue
+        fits = json.loads((DOCS / "reproduction" / HEADLINE_FITS[target]).read_text())
+        printed = summary(fits).splitlines() + mechanics_lines(fits)
+        assert cells in [_cells(p) for p in printed if p.startswith("|")], line
+
+
 def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
     """`make demo` end to end (about 2 minutes on 2 cores): the same fits, bitwise, on this
     machine. Another CPU may round differently and pick other basins near phi_c."""
@@ -65,11 +104,11 @@ def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
     assert summary(ours) == summary(committed)
 
 
-def test_readme_quasistatic_table_is_the_saved_benchmark_output():
-    """Each row of the README's phi_J table is a row of `python benchmarks/jamming_point.py`
+def test_quasistatic_table_is_the_saved_benchmark_output():
+    """Each row of the quasistatic guide's phi_J table is a row of `python benchmarks/jamming_point.py`
     as saved in docs/bench/jamming-point.md."""
     saved = (ROOT / "docs/bench/jamming-point.md").read_text().split("```")[1].splitlines()
-    readme = (ROOT / "README.md").read_text()
+    readme = _page("guide/quasistatic.md")
     rows = [line.split() for line in saved if line.strip()[:1].isdigit()]
     assert len(rows) >= 3
     for seed, start, _, t_jam, trials, _, phi_j, _, _, per_state, jammed in rows:
@@ -79,37 +118,36 @@ def test_readme_quasistatic_table_is_the_saved_benchmark_output():
     assert f"φ_J in {float(median.split('phi_J ')[1].split(' s')[0]):.1f} s" in readme
 
 
-def test_readme_decades_table_is_what_reduce_prints():
+def test_decades_table_is_what_reduce_prints():
     fits = json.loads((ROOT / "docs/reproduction/decades-fits.json").read_text())
-    table = _first_table((ROOT / "README.md").read_text(), "### Critical scaling over decades")
+    table = _first_table(_page("results/decades.md"), "# Critical scaling over decades")
     printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table) >= 9
     assert table == printed[: len(table)]
 
 
-def test_readme_decades_window_scan_corrections_and_relations_are_what_reduce_prints():
-    """The window scan, the local exponents, the relations and the corrections to scaling in
-    the README's decades section are the tables reduce prints for the committed fits."""
+def test_decades_window_scan_corrections_and_relations_are_what_reduce_prints():
+    """The window scan, the local exponents, the relations and the corrections to scaling on
+    the decades page are the tables reduce prints for the committed fits."""
     from jamsweep.analysis.summary import correction_lines, relation_lines, window_lines
 
     fits = json.loads((ROOT / "docs/reproduction/decades-fits.json").read_text())
-    readme = (ROOT / "README.md").read_text()
-    section = readme[
-        readme.index("### Critical scaling over decades") : readme.index("#### Finite-size")
-    ]
+    section = _page("results/decades.md")
     printed = window_lines(fits) + relation_lines(fits["relations"])
     printed += correction_lines(fits["corrections"])
     table_lines = [line for line in printed if line.startswith("|")]
     assert len(table_lines) > 40
     missing = [line for line in table_lines if line not in section]
-    assert not missing, "README out of date with decades-fits.json:\n" + "\n".join(missing)
+    assert not missing, "results/decades.md out of date with decades-fits.json:\n" + "\n".join(
+        missing
+    )
     assert "| 1e-06 ≤ Δφ ≤ 1e-01, p N²/k_n > 10 (the rule) |" in section  # the rule is marked
 
 
-def test_readme_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
+def test_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
     """docs/reproduction/decades/collapse-N.md holds what `reduce` prints of the committed
     finite-size fits (the N dZ collapse, G N and the unstable fraction over N, the fits per N)
-    and the cost table; the README's collapse section quotes its tables."""
+    and the cost table; the finite-size page quotes its tables."""
     from jamsweep.analysis.summary import collapse_lines, mechanics_over_n_lines, per_n_lines
 
     fits = json.loads((ROOT / "docs/reproduction/finite-size-fits.json").read_text())
@@ -124,33 +162,32 @@ def test_readme_collapse_tables_are_what_reduce_prints_of_the_finite_size_campai
     assert not missing, "collapse-N.md out of date with finite-size-fits.json:\n" + "\n".join(
         missing
     )
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("#### Finite-size collapse") :]
-    section = section[: section.index("\n## ")]
+    section = _page("results/finite-size.md")
     quoted = [line for line in section.splitlines() if line.startswith("|")]
     assert len(quoted) >= 12
     assert [line for line in quoted if line not in saved] == []
 
 
-def test_readme_mechanics_tables_are_what_reduce_prints():
-    """The README's mechanics tables are what `reduce` prints of the committed decades fits'
+def test_mechanics_tables_are_what_reduce_prints():
+    """The mechanics page's tables are what `reduce` prints of the committed decades fits'
     mechanics (docs/reproduction/mechanics-fits.json)."""
     from jamsweep.analysis.summary import mechanics_lines
 
     fits = json.loads((ROOT / "docs/reproduction/mechanics-fits.json").read_text())
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Mechanics of the jammed states") :]
+    section = _page("results/mechanics.md")
     table_lines = [line for line in mechanics_lines(fits) if line.startswith("|")]
     assert len(table_lines) > 10
     missing = [line for line in table_lines if line not in section]
-    assert not missing, "README out of date with mechanics-fits.json:\n" + "\n".join(missing)
+    assert not missing, "results/mechanics.md out of date with mechanics-fits.json:\n" + "\n".join(
+        missing
+    )
 
 
-def test_readme_mechanics_speed_table_is_the_saved_benchmark_output():
-    """Each row of the README's mechanics speed table is a row of `python
+def test_mechanics_speed_table_is_the_saved_benchmark_output():
+    """Each row of the performance page's mechanics speed table is a row of `python
     benchmarks/mechanics.py` as saved in docs/bench/mechanics.md."""
     saved = (ROOT / "docs/bench/mechanics.md").read_text().split("```")[1].splitlines()
-    readme = (ROOT / "README.md").read_text()
+    readme = _page("performance.md")
     rows = [line.split() for line in saved if line.strip()[:1].isdigit()]
     assert len(rows) == 4
     for n, n_nr, mod, spec, _, factor, dense, b, g, _, jax, db, dg in rows:
@@ -159,14 +196,14 @@ def test_readme_mechanics_speed_table_is_the_saved_benchmark_output():
         assert f"| {factor} | {dense} | {b} | {g} | {jax} | {db} | {dg} |" in readme, n
 
 
-def test_readme_origin_table_is_the_saved_benchmark_output():
-    """Each row of the README's origin table is a per-N median line of `python
+def test_origin_table_is_the_saved_benchmark_output():
+    """Each row of the quasistatic guide's origin table is a per-N median line of `python
     benchmarks/jamming_point.py --origin` as saved in docs/bench/origin.md, and so are the
     two exponents."""
     import re
 
     saved = (ROOT / "docs/bench/origin.md").read_text().split("```")[1]
-    readme = (ROOT / "README.md").read_text()
+    readme = _page("guide/quasistatic.md")
     medians = re.findall(
         r"N = (\d+): median growth run ([\d.]+) s, bisection origin ([\d.na]+) s, growth-start "
         r"origin ([\d.]+) s; growth start / growth run: median ([\d.]+)",
