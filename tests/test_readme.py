@@ -105,8 +105,8 @@ def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
 
 
 def test_quasistatic_table_is_the_saved_benchmark_output():
-    """Each row of the quasistatic guide's phi_J table is a row of `python benchmarks/jamming_point.py`
-    as saved in docs/bench/jamming-point.md."""
+    """Each row of the quasistatic guide's phi_J table is a row of `python
+    benchmarks/jamming_point.py` as saved in docs/bench/jamming-point.md."""
     saved = (ROOT / "docs/bench/jamming-point.md").read_text().split("```")[1].splitlines()
     readme = _page("guide/quasistatic.md")
     rows = [line.split() for line in saved if line.strip()[:1].isdigit()]
