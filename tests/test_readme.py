@@ -51,7 +51,6 @@ def test_readme_demo_table_is_what_the_demo_prints():
     assert table == printed[: len(table)]
 
 
-@pytest.mark.slow
 def _cells(line: str) -> list[str]:
     return [cell.strip() for cell in line.strip().strip("|").split("|")]
 
@@ -85,6 +84,7 @@ def test_readme_headline_table_is_what_reduce_prints():
         assert cells in [_cells(p) for p in printed if p.startswith("|")], line
 
 
+@pytest.mark.slow
 def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
     """`make demo` end to end (about 2 minutes on 2 cores): the same fits, bitwise, on this
     machine. Another CPU may round differently and pick other basins near phi_c."""

@@ -71,14 +71,16 @@ def mechanics(
     Mechanics
         `result["bulk_modulus"]`, `result["shear_modulus"]`, `result["strain_stable"]` and
         the other scalars of `result.scalars` (docs/physics.md, mechanics), and
-        `result.arrays`: the squared frequencies `omega2`, their participation ratios and
-        the density of states `dos/edges`, `dos/values`.
+        `result.arrays`: the squared frequencies `omega2` and their participation ratios, and
+        with a complete spectrum (up to `dense_limit`) the density of states `dos/edges`,
+        `dos/values`.
 
     Examples
     --------
-    >>> import glob, jamsweep
-    >>> path = sorted(glob.glob("results/demo/runs/*.h5"))[-1]  # after `make demo`
-    >>> result = jamsweep.mechanics(path)
+    >>> import jamsweep
+    >>> runs = jamsweep.reduce("results/demo").runs  # after `make demo`
+    >>> densest = runs.sort_values("phi").run_id.iloc[-1]
+    >>> result = jamsweep.mechanics(f"results/demo/runs/{densest}.h5")
     >>> bool(result["bulk_modulus"] > 0), result["n_network"] > 0
     (True, True)
     """

@@ -352,7 +352,8 @@ def read_run(path: Path | str) -> dict:
     dict
         `"attrs"`: the file's attributes (spec, provenance, how the run ended); every dataset
         under its path (`"final/positions"`, `"series/pressure"`, ...); a group's attributes
-        under `"<group>@attrs"` (`"final@attrs"`: the final observables).
+        under `"<group>@attrs"` (`"final@attrs"`: the final state's measures,
+        `"observables@attrs"`: its observables).
 
     Raises
     ------

@@ -37,7 +37,7 @@ from jamsweep.sim.stops import (
 class SceneResult:
     """One run's outcome, as `run_scene` returns it and a run file stores it.
 
-    Lengths are in l_u (the small disk's diameter), times in t_u (docs/physics.md, units);
+    Lengths are in l_u (the large disk's diameter), times in t_u (docs/physics.md, units);
     positions are (N, 2) arrays in a periodic box of side `box_length`.
 
     Examples

@@ -39,7 +39,7 @@ class RunSpec(BaseModel):
     >>> spec = jamsweep.expand_grid(jamsweep.load_config("configs/demo.yaml"))[0]
     >>> spec.n_particles, spec.protocol, spec.relax.method
     (512, 'independent', 'hybrid')
-    >>> smaller = spec.model_copy(update={"n_particles": 64})  # a variant of one run
+    >>> smaller = spec.model_copy(update={"n_particles": 64})  # a variant (not re-validated)
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
