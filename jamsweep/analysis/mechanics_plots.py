@@ -64,20 +64,20 @@ def moduli(t, plt):
             ms=4,
             color=colors[rho],
         )
-    m = t.fits.get("mechanics", {}).get("moduli", {})
-    e = m.get("exponents", {}).get("gamma")
+    m = t.fits.mechanics.moduli if t.fits.mechanics else None
+    e = m.exponents.get("gamma") if m else None
     if e:
         x = np.geomspace(have["delta_phi"].min(), have["delta_phi"].max(), 50)
-        for rho, a in m["amplitudes"].items():
+        for rho, a in m.amplitudes.items():
             k_n = float(have["k_n"].iloc[0])
             ax.loglog(
                 x,
-                a["A_G"]["value"] * x ** e["value"] / k_n,
+                a["A_G"].value * x**e.value / k_n,
                 "-",
                 color=colors.get(float(rho), "k"),
                 lw=1,
             )
-        ax.text(0.05, 0.92, f"G ∝ Δφ^{e['value']:.3f} ± {e['stderr']:.3f}", transform=ax.transAxes)
+        ax.text(0.05, 0.92, f"G ∝ Δφ^{e.value:.3f} ± {e.stderr:.3f}", transform=ax.transAxes)
     ax.set_xlabel("Δφ")
     ax.set_ylabel("modulus / k_n")
     ax.set_title("B (squares) and G (circles; ×: unstable to a box shear)")
@@ -103,11 +103,10 @@ def collapse(t, plt):
     ax.set_ylabel("G N / k_n")
     ax.set_title("finite-size collapse of G (×: unstable to a box shear)")
     ax.legend(fontsize=7)
-    by_pn2 = t.fits.get("mechanics", {}).get("instability", {}).get("by_pn2", [])
-    for n in sorted({u["n_particles"] for u in by_pn2}):
-        mine = sorted(
-            (u["pn2_from"], u["strain_unstable"]) for u in by_pn2 if u["n_particles"] == n
-        )
+    m = t.fits.mechanics
+    by_pn2 = m.instability.by_pn2 if m and m.instability else []
+    for n in sorted({u.n_particles for u in by_pn2}):
+        mine = sorted((u.pn2_from, u.strain_unstable) for u in by_pn2 if u.n_particles == n)
         x, y = np.array(mine).T
         right.semilogx(x * 10**0.5, y, "o-", ms=3, color=colors.get(n), label=f"N = {n}")
     right.set_xlabel("p N² / k_n (decade centres)")

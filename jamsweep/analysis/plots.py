@@ -8,7 +8,6 @@ fig09 also shows g_plus against the bin width. Needs the optional extra `plot` (
 from __future__ import annotations
 
 import io
-import json
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,15 @@ from jamsweep.analysis import (  # noqa: F401 (mechanics_plots, scaling_plots: t
     scaling_plots,
 )
 from jamsweep.analysis.figure_registry import FIGURES, figure, value_colors
+from jamsweep.analysis.results import (
+    Branches,
+    Fits,
+    ForceCoefficients,
+    ForceFit,
+    WeightedSum,
+    load_fits,
+)
+from jamsweep.analysis.summary import nearest_force_fit
 from jamsweep.files import write_files_atomic
 
 
@@ -45,9 +53,9 @@ class Tables:
         return self._cache["runs"]
 
     @property
-    def fits(self) -> dict:
+    def fits(self) -> Fits:
         if "fits" not in self._cache:
-            self._cache["fits"] = json.loads((self.dir / "fits.json").read_text())
+            self._cache["fits"] = load_fits(self.dir / "fits.json")
         return self._cache["fits"]
 
 
@@ -138,9 +146,9 @@ def phi_c(t: Tables, plt):
     ax.plot(samples["rho"], samples["phi_c"], ".", color="0.6", label="samples")
     ax.errorbar(per["rho"], per["phi_c"], per["stderr"], fmt="o", capsize=3, label="mean ± s.e.")
     rho = np.linspace(1.0, 2.6, 100)
-    ws = t.fits.get("weighted_sum", {})
-    if "w1" in ws:
-        ax.plot(rho, ws["w1"] * fit.phi_1(rho) + ws["w2"] * fit.PHI_2, label="Eq. 8, our w")
+    ws = t.fits.weighted_sum
+    if isinstance(ws, WeightedSum):
+        ax.plot(rho, ws.w1 * fit.phi_1(rho) + ws.w2 * fit.PHI_2, label="Eq. 8, our w")
     rep = fit.REPORT
     ax.plot(rho, rep["w1"] * fit.phi_1(rho) + rep["w2"] * fit.PHI_2, "--", label="Eq. 8, report")
     ax.set(xlabel="ρ", ylabel="φ_c")
@@ -154,15 +162,15 @@ def _window_points(t: Tables) -> pd.DataFrame:
 
 @figure("fig05_amplitudes")
 def amplitudes(t: Tables, plt):
-    amps = t.fits.get("amplitudes", {})
+    amps = t.fits.amplitudes
     if not amps:
         return None
     names = sorted({a for d in amps.values() for a in d})
     fig, axes = plt.subplots(1, len(names), figsize=(3 * len(names), 3))
     for ax, name in zip(np.atleast_1d(axes), names, strict=True):
         rho = [float(r) for r, d in amps.items() if name in d]
-        v = [d[name]["value"] for d in amps.values() if name in d]
-        se = [d[name]["stderr"] or 0.0 for d in amps.values() if name in d]
+        v = [d[name].value for d in amps.values() if name in d]
+        se = [d[name].stderr or 0.0 for d in amps.values() if name in d]
         ax.errorbar(rho, v, se, fmt="o-", capsize=3)
         ax.set(xlabel="ρ", title=name)
     fig.tight_layout()
@@ -179,12 +187,12 @@ def delta_g(t: Tables, plt):
     for rho, g in runs.groupby("rho"):
         m = g.groupby("phi")["mean_overlap_g"].mean()
         ax.plot(m.index, m.values, "o-", ms=3, color=colors[rho], label=f"ρ = {rho:g}")
-        d = t.fits.get("delta_g", {}).get(f"{rho:g}")
+        d = t.fits.delta_g.get(f"{rho:g}")
         if d:
             ax.text(
                 0.02,
                 0.95 - 0.06 * list(colors).index(rho),
-                f"ρ = {rho:g}: slope {d['slope']:.3f} (report 0.357)",
+                f"ρ = {rho:g}: slope {d.slope:.3f} (report {d.report_slope:g})",
                 transform=ax.transAxes,
                 fontsize=7,
             )
@@ -240,11 +248,11 @@ def g_plus(t: Tables, plt):
         axes[0].loglog(
             g["mean_overlap"], g["g_plus_r0.25"], "o", ms=3, color=colors[rho], label=f"ρ = {rho:g}"
         )
-    e = t.fits.get("exponents", {}).get("eta_plus")
+    e = t.fits.exponents.get("eta_plus")
     axes[0].set(
         xlabel="⟨δ⟩",
         ylabel="g_+ (bin 0.25 ⟨δ⟩/s)",
-        title=f"η+ = {e['value']:.3f} ± {e['stderr']:.3f}" if e else "g_+",
+        title=f"η+ = {e.value:.3f} ± {e.stderr:.3f}" if e else "g_+",
     )
     axes[0].legend(fontsize=7)
     for col, style in (("g_plus_w1", "x"), ("g_plus_w8", "+"), ("g_plus_r0.25", "o")):
@@ -259,9 +267,8 @@ def _force_curves(t: Tables):
     pdf = t["force_pdf"]
     if pdf.empty:
         return None, None, None
-    ff = t.fits.get("force_fit", {})
-    keys = [k for k in ff if "A0" in ff[k]]
-    rho = min(keys, key=lambda k: abs(float(k) - 1.4)) if keys else None
+    ff = t.fits.force_fit
+    rho = nearest_force_fit(ff, 1.4)
     rhos = pdf["rho"].unique()
     show_rho = float(rho) if rho else rhos[np.argmin(np.abs(rhos - 1.4))]
     return pdf[np.isclose(pdf["rho"], show_rho)], (ff[rho] if rho else None), show_rho
@@ -301,7 +308,7 @@ def _scaled_panel(ax, pdf, ff, f_star, xmap, xlabel, log=False):
         label="pooled, 0 < Δφ < 0.1",
     )
     if ff:
-        ours = [ff[k]["value"] for k in forcefit.PARAMS]
+        ours = [getattr(ff, k).value for k in forcefit.PARAMS]
         ax.plot(xmap(f_star), forcefit.force_law(f_star, *ours), "-", label="Eq. 15, our fit")
     rep = list(forcefit.REPORT_FORCE_FIT.values())
     ax.plot(xmap(f_star), forcefit.force_law(f_star, *rep), "--", label="Eq. 15, report (ρ = 1.4)")
@@ -325,15 +332,15 @@ def force_log(t: Tables, plt):
 
 @figure("fig12_force_params")
 def force_params(t: Tables, plt):
-    ff = {float(k): v for k, v in t.fits.get("force_fit", {}).items() if "A0" in v}
+    ff = {float(k): v for k, v in t.fits.force_fit.items() if isinstance(v, ForceFit)}
     if not ff:
         return None
     rho = sorted(ff)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for k in forcefit.PARAMS:
         ax = axes[1] if k == "a2" else axes[0]
-        v = [ff[r][k]["value"] for r in rho]
-        se = [ff[r][k]["stderr"] for r in rho]
+        v = [getattr(ff[r], k).value for r in rho]
+        se = [getattr(ff[r], k).stderr for r in rho]
         line = ax.errorbar(rho, v, se, fmt="o-", capsize=3, label=k)
         ax.plot([1.4], [forcefit.REPORT_FORCE_FIT[k]], "*", ms=10, color=line[0].get_color())
     for ax in axes:
@@ -348,25 +355,27 @@ def force_coefficients(t: Tables, plt):
     c = t["force_coefficients"]
     if c.empty:
         return None
-    fc = t.fits.get("force_coefficients", {})
+    fc = t.fits.force_coefficients
+    if not isinstance(fc, ForceCoefficients):
+        return None
     colors = value_colors(c["rho"], plt)
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.5))
     for ax, (col, (ename, aname, _)) in zip(axes, forcefit.COEFFICIENT_LAWS.items(), strict=True):
-        e = fc.get("exponents", {}).get(ename)
+        e = fc.exponents.get(ename)
         for rho, g in c.groupby("rho"):
             pos = g[g[col] > 0]
             ax.loglog(pos["delta_phi"], pos[col], ".", color=colors[rho], label=f"ρ = {rho:g}")
-            a = fc.get("amplitudes", {}).get(f"{rho:g}", {}).get(aname)
+            a = fc.amplitudes.get(f"{rho:g}", {}).get(aname)
             if e and a and len(pos):
                 x = np.geomspace(pos["delta_phi"].min(), pos["delta_phi"].max(), 20)
-                ax.loglog(x, a["value"] * x ** e["value"], "-", color=colors[rho], lw=0.8)
+                ax.loglog(x, a.value * x**e.value, "-", color=colors[rho], lw=0.8)
         want = forcefit.REPORT_COEFFICIENT_EXPONENTS[ename]
         if col == "B1":
             ax.set(xlabel="Δφ", title="B1 (exponent per ρ: see the summary)")
             continue
         ax.set(
             xlabel="Δφ",
-            title=f"{col}: {e['value']:.2f} ± {e['stderr']:.2f} (report {want:.2f})" if e else col,
+            title=f"{col}: {e.value:.2f} ± {e.stderr:.2f} (report {want:.2f})" if e else col,
         )
     axes[0].legend(fontsize=7)
     fig.tight_layout()
@@ -380,12 +389,13 @@ def collapse(t: Tables, plt):
     if table.empty:
         return None
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    collapse_panel(ax, table, t.fits.get("collapse", {}).get("all", {}), plt)
+    fits = t.fits.collapse
+    collapse_panel(ax, table, fits.all if fits else None, plt)
     fig.tight_layout()
     return fig
 
 
-def collapse_panel(ax, table: pd.DataFrame, fit_all: dict, plt) -> None:
+def collapse_panel(ax, table: pd.DataFrame, fit_all: Branches | None, plt) -> None:
     """The collapse on `ax`: one colour per N, and the fitted square-root branch (`fit_all`:
     analysis.collapse.crossover's "all") beside slope 1/2."""
     sizes = sorted(table["n_particles"].unique())
@@ -394,14 +404,15 @@ def collapse_panel(ax, table: pd.DataFrame, fit_all: dict, plt) -> None:
         g = table[(table["n_particles"] == n) & (table["n_dz"] > 0)]
         color = cmap(k / max(1, len(sizes) - 1))
         ax.loglog(g["pn2"], g["n_dz"], ".", color=color, ms=4, label=f"N = {n}")
-    if "amplitude" in fit_all:
+    fit_all = fit_all or Branches(n_states=len(table))
+    if fit_all.amplitude is not None:
         x = np.geomspace(table["pn2"].min(), table["pn2"].max(), 30)
-        ax.loglog(x, fit_all["amplitude"] * x ** fit_all["slope"], "k-", lw=0.8)
-        ax.loglog(x, fit_all["amplitude"] * x**0.5, "k:", lw=0.8, label="slope 1/2")
-    if "plateau" in fit_all:
-        ax.axhline(fit_all["plateau"], color="0.4", lw=0.8, ls="--", label="plateau")
-    if "meet_pn2" in fit_all:
-        ax.axvline(fit_all["meet_pn2"], color="0.4", lw=0.8, ls="-.", label="branches meet")
+        ax.loglog(x, fit_all.amplitude * x**fit_all.slope, "k-", lw=0.8)
+        ax.loglog(x, fit_all.amplitude * x**0.5, "k:", lw=0.8, label="slope 1/2")
+    if fit_all.plateau is not None:
+        ax.axhline(fit_all.plateau, color="0.4", lw=0.8, ls="--", label="plateau")
+    if fit_all.meet_pn2 is not None:
+        ax.axvline(fit_all.meet_pn2, color="0.4", lw=0.8, ls="-.", label="branches meet")
     ax.set(xlabel="p N² / k_n", ylabel="N ΔZ,  ΔZ = z − (4 − 4/N_nr)")
     ax.set_title("finite-size collapse (quasistatic states)", fontsize=9)
     ax.legend(fontsize=7)

@@ -10,7 +10,6 @@ jamsweep.analysis.fit and jamsweep.analysis.forcefit.
 from __future__ import annotations
 
 import io
-import json
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from jamsweep.analysis import (
     relations,
     windows,
 )
+from jamsweep.analysis.results import Fits, parse_fits
 from jamsweep.analysis.selection import Selection, check_not_mixed, summarise_left_out
 from jamsweep.campaign.store import RUNS, StoreError, read_arrays, read_final, read_row, run_path
 from jamsweep.files import write_files_atomic
@@ -61,7 +61,7 @@ class Reduced:
     runs: pd.DataFrame
     samples: pd.DataFrame
     per_rho: pd.DataFrame
-    fits: dict
+    fits: Fits
     failed: list[dict] = field(default_factory=list)
     unreadable: list[str] = field(default_factory=list)
     figure_tables: dict[str, pd.DataFrame] = field(default_factory=dict)
@@ -186,7 +186,7 @@ def reduce(
     >>> red = jamsweep.reduce("results/demo")  # after `make demo`
     >>> list(red.samples.columns[:5])
     ['rho', 'seed', 'n_particles', 'n_runs', 'method']
-    >>> red.fits["phi_c_method"].split(":")[0]
+    >>> red.fits.phi_c_method.split(":")[0]
     'z_jump'
     """
     directory = Path(directory)
@@ -247,7 +247,6 @@ def reduce(
         "warnings": warnings,
         "mechanics": mechanics.fits(runs, states),
     }
-    fits["relations"] = relations.relations(fits)
     if runs["n_particles"].nunique() > 1:  # N is an axis: the pooled fits, and these per N
         fits["per_n"] = per_n_fits(samples, matched)
     tables = figtables.build(runs, per_rho, arrays, pooled) | {"force_coefficients": coefficients}
@@ -257,7 +256,9 @@ def reduce(
     if quasistatic:  # each state against its own phi_J: the finite-size collapse
         tables["collapse"] = collapse.collapse_table(runs)
         fits["collapse"] = collapse.crossover(tables["collapse"])
-    return Reduced(runs, samples, per_rho, fits, failed, unreadable, tables, left_out)
+    typed = parse_fits(fits, f"{directory}: the reduction's fits")  # a builder's slip fails here
+    typed.relations = relations.relations(typed)
+    return Reduced(runs, samples, per_rho, typed, failed, unreadable, tables, left_out)
 
 
 def _phi_c_by_rho(per_rho: pd.DataFrame) -> dict:
@@ -413,15 +414,6 @@ def _coefficient_scalings(coefficients: pd.DataFrame, force_fits: dict) -> dict:
     return out
 
 
-def _clean(obj):
-    """JSON without NaN (null instead)."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def write_tables(directory: Path, red: Reduced) -> Path:
     """All tables of a reduction, replaced together (a failed write keeps the previous set),
     and none left from an earlier one."""
@@ -431,7 +423,7 @@ def write_tables(directory: Path, red: Reduced) -> Path:
     csv = {"runs": red.runs, "samples": red.samples, "phi_c": red.per_rho} | red.figure_tables
     files = {out / f"{name}.csv": table.to_csv(index=False).encode() for name, table in csv.items()}
     files[out / "runs.parquet"] = parquet.getvalue()
-    files[out / "fits.json"] = json.dumps(_clean(red.fits), indent=1).encode()
+    files[out / "fits.json"] = red.fits.to_json().encode()
     # tables an earlier reduction wrote and this one has not (e.g. collapse.csv) would mislead
     stale = [p for p in out.glob("*") if p.suffix in (".csv", ".parquet", ".json")]
     write_files_atomic(files, stale)

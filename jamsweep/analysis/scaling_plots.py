@@ -17,38 +17,36 @@ SYMBOL = {"mu": "μ", "zeta": "ζ", "zeta_iso": "ζ_iso", "psi": "ψ", "lambda":
 
 def _law_panel(ax, runs, window, obs, fits, colors) -> None:
     ename, aname, _ = fit.POWER_LAWS[obs]
-    e = fits.get("exponents", {}).get(ename)
+    e = fits.exponents.get(ename)
     for rho, g in runs.groupby("rho"):
         inside = g.index.isin(window.index)
         c = colors[rho]
         ax.loglog(g["delta_phi"][inside], g[obs][inside], ".", color=c, label=f"ρ = {rho:g}")
         ax.loglog(g["delta_phi"][~inside], g[obs][~inside], "o", mfc="none", color=c, ms=3)
-        a = fits.get("amplitudes", {}).get(f"{rho:g}", {}).get(aname)
+        a = fits.amplitudes.get(f"{rho:g}", {}).get(aname)
         if e and a:
-            x = np.geomspace(*e["delta_phi_window"], 20)
-            ax.loglog(x, a["value"] * x ** e["value"], "-", color=c, lw=0.8)
-    title = (
-        f"{obs}: {SYMBOL.get(ename, ename)} = {e['value']:.3f} ± {e['stderr']:.3f}" if e else obs
-    )
+            # fits.json before 0.3 did not store the span: the window's, which it fitted over
+            span = e.delta_phi_window or (window["delta_phi"].min(), window["delta_phi"].max())
+            x = np.geomspace(*span, 20)
+            ax.loglog(x, a.value * x**e.value, "-", color=c, lw=0.8)
+    title = f"{obs}: {SYMBOL.get(ename, ename)} = {e.value:.3f} ± {e.stderr:.3f}" if e else obs
     ax.set(xlabel="Δφ", ylabel=obs, title=title)
 
 
 def _local_panel(ax, fits, plt) -> None:
-    local = fits.get("local_exponents", [])
+    local = fits.local_exponents or []
     colors = value_colors(range(len(LOCAL)), plt, "tab10")
     for k, name in enumerate(LOCAL):
-        pts = [
-            (w["delta_phi_centre"], w["exponents"][name]) for w in local if name in w["exponents"]
-        ]
+        pts = [(w.delta_phi_centre, w.exponents[name]) for w in local if name in w.exponents]
         if not pts:
             continue
         x = [p[0] for p in pts]
-        y = [p[1]["value"] for p in pts]
-        err = [p[1]["stderr"] for p in pts]
+        y = [p[1].value for p in pts]
+        err = [p[1].stderr for p in pts]
         ax.errorbar(x, y, yerr=err, fmt="o-", ms=3, lw=0.8, color=colors[k], label=SYMBOL[name])
-    below = [w["delta_phi_to"] for w in local if w["pn2_median"] <= fit.MIN_PN2]
+    below = [w.delta_phi_to for w in local if w.pn2_median <= fit.MIN_PN2]
     if below:  # the decades whose median state is in the finite-size regime
-        ax.axvspan(min(w["delta_phi_from"] for w in local), max(below), color="0.9", zorder=0)
+        ax.axvspan(min(w.delta_phi_from for w in local), max(below), color="0.9", zorder=0)
     for level in (0.5, 1.0):
         ax.axhline(level, color="0.5", lw=0.5, ls=":")
     ax.set_xscale("log")

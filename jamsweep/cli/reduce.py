@@ -115,9 +115,9 @@ def reduce(
         typer.echo(f"  failed {r['run_id']} rho={r['rho']:g} phi={r['phi']:g}: {r['stop_reason']}")
     for why in red.unreadable:
         typer.echo(f"  unreadable: {why}")
-    for line in red.fits["selection"]["left_out"]:
+    for line in red.fits.selection.left_out if red.fits.selection else []:
         typer.echo(f"  left out: {line}")
-    warnings = red.fits["warnings"]
+    warnings = red.fits.warnings
     for w in warnings[:10]:
         typer.echo(f"warning: {w}", err=True)
     if len(warnings) > 10:
@@ -125,11 +125,11 @@ def reduce(
     if warnings:
         typer.echo("warning: runs of different protocols share samples (--allow-mixed)", err=True)
     typer.echo(summary(red.fits))
-    m = red.fits.get("mechanics", {})
-    if m.get("n_without"):
-        stale = f", {m['n_stale']} of them stale" if m.get("n_stale") else ""
+    m = red.fits.mechanics
+    if m and m.n_without:
+        stale = f", {m.n_stale} of them stale" if m.n_stale else ""
         typer.echo(
-            f"mechanics: {m['n_without']} of {m['n_with'] + m['n_without']} runs have none"
+            f"mechanics: {m.n_without} of {m.n_with + m.n_without} runs have none"
             f"{stale} (empty cells in the tables; `jamsweep mechanics {directory}` computes them)"
         )
     typer.echo(f"tables: {out}")

@@ -1,0 +1,384 @@
+"""The reduction's results as typed models: what `fits.json` holds, written once by
+`jamsweep reduce` and read back through the same models by the summary, the figures and the
+tests. A field that is missing, renamed or of the wrong type is an error naming it, not a
+silent gap in a table or a figure.
+
+Maps keyed by rho (``f"{rho:g}"``), by N, by exponent or factor name stay string-keyed dicts
+of typed values: their keys are data, not schema. Sections only some campaigns have (the
+window scan, the corrections, the mechanics, the per-N fits, the collapse; older files lack
+some) are optional and None where absent; everything a section has is required.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+Real = float | None  # None where JSON holds a NaN (e.g. an error from a single sample)
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+class Note(_Model):
+    """A section that could not be fitted, and why."""
+
+    note: str
+
+
+class Estimate(_Model):
+    value: Real
+    stderr: Real
+
+
+class Fitted(Estimate):
+    n_points: int
+
+
+class Exponent(Fitted):
+    """A power law's exponent, shared by every rho, with the report's (or literature's) value
+    and the range of x its points span."""
+
+    report: Real = None
+    delta_phi_window: list[float] | None = None
+    delta_z_window: list[float] | None = None
+
+    @property
+    def window(self) -> list[float] | None:
+        return self.delta_phi_window or self.delta_z_window
+
+
+class PhiC(_Model):
+    value: Real
+    stderr: Real
+    n_samples: int
+
+
+class WeightedSum(_Model):
+    """Eq. 8's weights, fitted to phi_c per rho."""
+
+    w1: float
+    w1_stderr: float
+    w2: float
+    w2_stderr: float
+    correlation: Real
+    chi2: float
+    dof: int
+    residuals: dict[str, float]
+    report: dict[str, float]
+
+
+class PowerLaws(_Model):
+    """Shared exponents, amplitudes per rho (then per amplitude name), over n_runs rows."""
+
+    exponents: dict[str, Exponent]
+    amplitudes: dict[str, dict[str, Estimate]] = Field(default_factory=dict)
+    n_runs: int
+
+
+class GPlusConvergence(_Model):
+    n_window: int
+    n_resolved: int
+    eta_plus_fixed_bins: dict[str, Exponent]
+    eta_plus_matched_bins: dict[str, Exponent]
+
+
+class DeltaG(_Model):
+    slope: float
+    slope_stderr: Real
+    jump: Real
+    jump_stderr: Real
+    n_below: int
+    report_slope: float
+
+
+class CurvePoint(_Model):
+    ours: float
+    report: float
+
+
+class ForceFit(_Model):
+    """Eq. 15 on the pooled f* of one rho."""
+
+    A0: Estimate
+    A1: Estimate
+    a0: Estimate
+    a1: Estimate
+    a2: Estimate
+    n_forces: int
+    curve: dict[str, CurvePoint]
+    report_rho_1_4: dict[str, float] = Field(alias="report_rho_1.4")
+    n_runs: int
+
+
+class B1Law(Exponent):
+    predicted: Real
+
+
+class B0Mean(_Model):
+    mean: float
+    stderr: Real
+    pooled_a0: Real
+
+
+class ForceCoefficients(PowerLaws):
+    """Eqs. 17-21: the coefficients' shared exponents, B1's per rho, b0 against a0."""
+
+    n_fitted: int
+    n_failed: int
+    note: str
+    B1: dict[str, B1Law]
+    b0: dict[str, B0Mean]
+
+
+class WindowRow(_Model):
+    """The exponents refitted over one window of the scan."""
+
+    delta_phi_from: float
+    delta_phi_to: float
+    pn2_above: float
+    n_states: int
+    rule: bool
+    exponents: dict[str, Exponent]
+
+
+class LocalRow(_Model):
+    """The slopes over one decade of Delta phi."""
+
+    delta_phi_from: float
+    delta_phi_to: float
+    delta_phi_centre: float
+    n_states: int
+    pn2_median: float
+    exponents: dict[str, Exponent]
+
+
+class Split(_Model):
+    """An exponent split into the exponents of measured factors (corrections module)."""
+
+    n_states: int
+    measured: Fitted
+    minus_mu: Fitted
+    mu: Fitted
+    factors: dict[str, Fitted]
+    sum_of_factors: float
+
+
+class PressureSplit(Split):
+    network_growth: float
+
+
+class OverlapSplit(_Model):
+    n_states: int
+    measured: Fitted
+    minus_mu: Fitted
+    mu: Fitted
+    f_star_max: Fitted
+    a2: Fitted
+    predicted_minus_mu: Fitted
+    median_f_star_max: float
+    median_gaussian_tail: float
+
+
+class PeakSplit(Split):
+    eta_plus: Estimate
+    mu_minus_factors: float
+
+
+def _empty_is_none(value: Any) -> Any:
+    return None if value == {} else value  # a split with too few states is written as {}
+
+
+class Corrections(_Model):
+    pressure: PressureSplit | None
+    max_overlap: OverlapSplit | None
+    g_plus: PeakSplit | None
+    note: str
+
+    _none_when_empty = field_validator("pressure", "max_overlap", "g_plus", mode="before")(
+        _empty_is_none
+    )
+
+
+class Counts(_Model):
+    complete: int
+    failed: int
+    unreadable: int
+    left_out: int | None = None
+
+
+class SelectionUsed(_Model):
+    config: str | None
+    where: dict[str, str]
+    allow_mixed: bool
+    left_out: list[str]
+
+
+class Relation(_Model):
+    """One of Eqs. 17-21 against the fits: consistent, rejected or untested."""
+
+    equation: str
+    relation: str
+    rho: str | None
+    against: str
+    measured: Real
+    stderr: Real
+    predicted: Real
+    sigma: Real
+    verdict: str
+
+
+class BulkAtJamming(_Model):
+    value: Real
+    stderr: Real
+    n_states: int
+    delta_phi_max: float
+
+
+class UnstableFraction(_Model):
+    """The fraction of states unstable to a strain of the box (or with an unstable mode), per N
+    and decade of delta_phi (or of p N^2 / k_n)."""
+
+    n_particles: int
+    delta_phi_from: float | None = None
+    pn2_from: float | None = None
+    n_states: int
+    strain_unstable: Real
+    undefined: int
+    mode_unstable: Real
+
+
+class Instability(_Model):
+    by_delta_phi: list[UnstableFraction]
+    by_pn2: list[UnstableFraction]
+
+
+class GnBranch(_Model):
+    n_states: int
+    n_samples: int
+    n_g_nonpositive: int
+    slope: float | None = None
+    amplitude: float | None = None
+
+
+class GnCollapse(_Model):
+    large_pn2: float
+    per_n: dict[str, GnBranch]
+
+
+class Mechanics(_Model):
+    """The mechanics fits (jamsweep.analysis.mechanics); only the counts where fewer than three
+    states have mechanics."""
+
+    n_with: int
+    n_without: int
+    n_stale: int
+    moduli: PowerLaws | None = None
+    gamma_by_window: list[WindowRow] | None = None
+    omega_star: dict[str, Exponent] | None = None
+    bulk_modulus_at_jamming: dict[str, BulkAtJamming] | None = None
+    instability: Instability | None = None
+    collapse: GnCollapse | None = None
+    window: str | None = None
+
+
+class PerN(_Model):
+    """phi_c (or phi_J) per rho and the power laws over one N's runs."""
+
+    phi_c: dict[str, PhiC]
+    exponents: dict[str, Exponent]
+    amplitudes: dict[str, dict[str, Estimate]] = Field(default_factory=dict)
+    n_runs: int
+
+
+class Branches(_Model):
+    """The two branches of the N dZ collapse and where they meet (jamsweep.analysis.collapse)."""
+
+    n_states: int
+    n_samples: int | None = None  # fits.json before the finite-size study (0.3) lack it
+    slope: float | None = None
+    amplitude: float | None = None
+    plateau: float | None = None
+    meet_pn2: float | None = None
+    meet_failed_resamples: int | None = None
+    meet_log10_stderr: float | None = None
+
+
+class Collapse(_Model):
+    large_pn2: float
+    small_pn2: float
+    per_n: dict[str, Branches]
+    all: Branches
+
+
+class Fits(_Model):
+    """Everything `jamsweep reduce` fits, as `DIR/tables/fits.json` holds it."""
+
+    phi_c: dict[str, PhiC]
+    phi_c_method: str
+    weighted_sum: WeightedSum | Note
+    exponents: dict[str, Exponent]
+    amplitudes: dict[str, dict[str, Estimate]]
+    n_runs: int
+    g_plus_convergence: GPlusConvergence
+    delta_g: dict[str, DeltaG]
+    force_fit: dict[str, ForceFit | Note]
+    force_coefficients: ForceCoefficients | Note
+    scaling_window: str
+    window_scan: list[WindowRow] | None = None
+    local_exponents: list[LocalRow] | None = None
+    corrections: Corrections | None = None
+    observables: str
+    counts: Counts
+    selection: SelectionUsed | None = None
+    warnings: list[str]
+    mechanics: Mechanics | None = None
+    relations: list[Relation] | None = None
+    per_n: dict[str, PerN] | None = None
+    collapse: Collapse | None = None
+
+    @property
+    def quasistatic(self) -> bool:
+        return self.phi_c_method.startswith("quasistatic")
+
+    def to_json(self) -> str:
+        """fits.json's text: the fields the reduction set, in this model's order."""
+        # through pydantic's JSON, which writes NaN as null (model_dump keeps NaN)
+        text = self.model_dump_json(by_alias=True, exclude_unset=True)
+        return json.dumps(json.loads(text), indent=1)
+
+
+class FitsError(ValueError):
+    """A fits.json that the models do not accept: the message names the file and the fields."""
+
+
+def parse_fits(data: dict, source: str = "fits") -> Fits:
+    """Fits from a dict (a reduction's, or a fits.json read back); FitsError names each bad
+    field by its path in the file."""
+    try:
+        return Fits.model_validate(data)
+    except ValidationError as err:
+        raise FitsError(f"{source}: {_fields(err)}") from None
+
+
+def load_fits(path: Path | str) -> Fits:
+    """DIR/tables/fits.json (or a committed copy) read back through the models."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise FitsError(f"{path}: {err}") from None
+    return parse_fits(data, str(path))
+
+
+def _fields(err: ValidationError) -> str:
+    problems = []
+    for e in err.errors()[:8]:
+        where = ".".join(str(p) for p in e["loc"])
+        problems.append(f"{where}: {e['msg'].lower()}")
+    more = err.error_count() - len(problems)
+    return "; ".join(problems) + (f" (and {more} more)" if more > 0 else "")
