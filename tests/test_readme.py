@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from jamsweep.analysis.results import load_fits, load_mechanics
 from jamsweep.analysis.summary import summary
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,7 +18,7 @@ def _page(name: str) -> str:
 
 
 def test_laptop_tables_are_what_reduce_prints():
-    fits = json.loads((ROOT / "docs/reproduction/laptop-fits.json").read_text())
+    fits = load_fits(ROOT / "docs/reproduction/laptop-fits.json")
     readme = _page("results/laptop.md")
     table_lines = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table_lines) > 40
@@ -44,7 +45,7 @@ def _first_table(text: str, after: str) -> list[str]:
 def test_readme_demo_table_is_what_the_demo_prints():
     """The demo's excerpt is the head of what `reduce` printed for the committed demo fits
     (docs/reproduction/demo-fits.json, the `make demo` of this machine)."""
-    fits = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
+    fits = load_fits(ROOT / "docs/reproduction/demo-fits.json")
     table = _first_table((ROOT / "README.md").read_text(), "`make demo` (44 runs")
     printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table) > 10
@@ -75,12 +76,15 @@ def test_readme_headline_table_is_what_reduce_prints():
         *cells, page = _cells(line)
         target = page.split("](")[1].rstrip(")")
         if target == "docs/results/finite-size.md":
-            fits = json.loads((DOCS / "reproduction/finite-size-fits.json").read_text())
-            pooled = next(c for c in collapse_lines(fits["collapse"]) if c.startswith("| all"))
+            fits = load_fits(DOCS / "reproduction/finite-size-fits.json")
+            pooled = next(c for c in collapse_lines(fits.collapse) if c.startswith("| all"))
             assert _cells(pooled)[-1] == cells[1], line
             continue
-        fits = json.loads((DOCS / "reproduction" / HEADLINE_FITS[target]).read_text())
-        printed = summary(fits).splitlines() + mechanics_lines(fits)
+        path = DOCS / "reproduction" / HEADLINE_FITS[target]
+        if target == "docs/results/mechanics.md":  # the mechanics section alone
+            printed = mechanics_lines(load_mechanics(path))
+        else:
+            printed = summary(load_fits(path)).splitlines()
         assert cells in [_cells(p) for p in printed if p.startswith("|")], line
 
 
@@ -99,8 +103,8 @@ def test_demo_campaign_reproduces_the_committed_demo_fits(tmp_path):
     runner = CliRunner()
     assert runner.invoke(app, ["run", str(tmp_path / "demo.yaml")]).exit_code == 0
     assert runner.invoke(app, ["reduce", str(tmp_path / "demo")]).exit_code == 0
-    ours = json.loads((tmp_path / "demo" / "tables" / "fits.json").read_text())
-    committed = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
+    ours = load_fits(tmp_path / "demo" / "tables" / "fits.json")
+    committed = load_fits(ROOT / "docs/reproduction/demo-fits.json")
     assert summary(ours) == summary(committed)
 
 
@@ -119,7 +123,7 @@ def test_quasistatic_table_is_the_saved_benchmark_output():
 
 
 def test_decades_table_is_what_reduce_prints():
-    fits = json.loads((ROOT / "docs/reproduction/decades-fits.json").read_text())
+    fits = load_fits(ROOT / "docs/reproduction/decades-fits.json")
     table = _first_table(_page("results/decades.md"), "# Critical scaling over decades")
     printed = [line for line in summary(fits).splitlines() if line.startswith("|")]
     assert len(table) >= 9
@@ -131,10 +135,10 @@ def test_decades_window_scan_corrections_and_relations_are_what_reduce_prints():
     the decades page are the tables reduce prints for the committed fits."""
     from jamsweep.analysis.summary import correction_lines, relation_lines, window_lines
 
-    fits = json.loads((ROOT / "docs/reproduction/decades-fits.json").read_text())
+    fits = load_fits(ROOT / "docs/reproduction/decades-fits.json")
     section = _page("results/decades.md")
-    printed = window_lines(fits) + relation_lines(fits["relations"])
-    printed += correction_lines(fits["corrections"])
+    printed = window_lines(fits) + relation_lines(fits.relations)
+    printed += correction_lines(fits.corrections)
     table_lines = [line for line in printed if line.startswith("|")]
     assert len(table_lines) > 40
     missing = [line for line in table_lines if line not in section]
@@ -150,12 +154,12 @@ def test_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
     and the cost table; the finite-size page quotes its tables."""
     from jamsweep.analysis.summary import collapse_lines, mechanics_over_n_lines, per_n_lines
 
-    fits = json.loads((ROOT / "docs/reproduction/finite-size-fits.json").read_text())
+    fits = load_fits(ROOT / "docs/reproduction/finite-size-fits.json")
     saved = (ROOT / "docs/reproduction/decades/collapse-N.md").read_text().splitlines()
     printed = (
-        collapse_lines(fits["collapse"])
-        + mechanics_over_n_lines(fits["mechanics"])
-        + per_n_lines(fits["per_n"])
+        collapse_lines(fits.collapse)
+        + mechanics_over_n_lines(fits.mechanics)
+        + per_n_lines(fits.per_n)
     )
     assert len([line for line in printed if line.startswith("|")]) > 25
     missing = [line for line in printed if line and line not in saved]
@@ -173,7 +177,7 @@ def test_mechanics_tables_are_what_reduce_prints():
     mechanics (docs/reproduction/mechanics-fits.json)."""
     from jamsweep.analysis.summary import mechanics_lines
 
-    fits = json.loads((ROOT / "docs/reproduction/mechanics-fits.json").read_text())
+    fits = load_mechanics(ROOT / "docs/reproduction/mechanics-fits.json")
     section = _page("results/mechanics.md")
     table_lines = [line for line in mechanics_lines(fits) if line.startswith("|")]
     assert len(table_lines) > 10

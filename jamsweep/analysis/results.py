@@ -367,12 +367,23 @@ def parse_fits(data: dict, source: str = "fits") -> Fits:
 
 def load_fits(path: Path | str) -> Fits:
     """DIR/tables/fits.json (or a committed copy) read back through the models."""
+    return _load(Fits, path)
+
+
+def load_mechanics(path: Path | str) -> Mechanics:
+    """A mechanics section saved on its own (docs/reproduction/mechanics-fits.json)."""
+    return _load(Mechanics, path)
+
+
+def _load(model: type[_Model], path: Path | str):
     path = Path(path)
     try:
         data = json.loads(path.read_text())
+        return model.model_validate(data)
     except (OSError, json.JSONDecodeError) as err:
         raise FitsError(f"{path}: {err}") from None
-    return parse_fits(data, str(path))
+    except ValidationError as err:
+        raise FitsError(f"{path}: {_fields(err)}") from None
 
 
 def _fields(err: ValidationError) -> str:
