@@ -18,6 +18,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from jamsweep.analysis.results import load_fits
 from jamsweep.analysis.summary import mechanics_lines, summary
 from jamsweep.files import write_text_atomic
 
@@ -34,11 +35,13 @@ FIGURES = {
 
 def main() -> None:
     directory = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "results" / "decades")
-    fits = json.loads((directory / "tables" / "fits.json").read_text())
-    mechanics = fits.pop("mechanics", {})
-    write_text_atomic(DOCS / "decades-fits.json", json.dumps(fits, indent=1) + "\n")
-    write_text_atomic(DOCS / "mechanics-fits.json", json.dumps(mechanics, indent=1) + "\n")
-    write_text_atomic(DOCS / "decades" / "summary.md", summary(fits) + "\n")
+    fits = load_fits(directory / "tables" / "fits.json")
+    mechanics = fits.mechanics
+    without = json.loads(fits.to_json())
+    without.pop("mechanics", None)
+    write_text_atomic(DOCS / "decades-fits.json", json.dumps(without, indent=1) + "\n")
+    write_text_atomic(DOCS / "mechanics-fits.json", mechanics.to_json() + "\n")
+    write_text_atomic(DOCS / "decades" / "summary.md", summary(without) + "\n")
     write_text_atomic(
         DOCS / "mechanics" / "summary.md", "\n".join(mechanics_lines(mechanics)) + "\n"
     )

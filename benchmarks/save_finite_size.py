@@ -13,11 +13,11 @@ per N; copies the two collapse figures beside it (collapse-N.png, mechanics-N.pn
 
 from __future__ import annotations
 
-import json
 import shutil
 import sys
 from pathlib import Path
 
+from jamsweep.analysis.results import load_fits
 from jamsweep.analysis.summary import collapse_lines, mechanics_over_n_lines, per_n_lines
 from jamsweep.files import write_text_atomic
 
@@ -28,17 +28,17 @@ FIGURES = {"decades_collapse.png": "collapse-N.png", "mech03_collapse.png": "mec
 
 def main() -> None:
     directory = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "results" / "finite-size")
-    fits = json.loads((directory / "tables" / "fits.json").read_text())
-    write_text_atomic(DOCS / "finite-size-fits.json", json.dumps(fits, indent=1) + "\n")
-    c = fits["counts"]
+    fits = load_fits(directory / "tables" / "fits.json")
+    write_text_atomic(DOCS / "finite-size-fits.json", fits.to_json() + "\n")
+    c = fits.counts
     lines = [
         f"`jamsweep reduce {directory.name}` of `campaigns/finite-size.yaml` (ρ = 1.4): "
-        f"{c['complete']} states, {c['failed']} failed, {c['left_out']} left out"
-        + (f" ({'; '.join(fits['selection']['left_out'])})" if c["left_out"] else "")
+        f"{c.complete} states, {c.failed} failed, {c.left_out} left out"
+        + (f" ({'; '.join(fits.selection.left_out)})" if c.left_out else "")
         + ". Saved by `python benchmarks/save_finite_size.py`.",
-        *collapse_lines(fits.get("collapse", {})),
-        *mechanics_over_n_lines(fits.get("mechanics", {})),
-        *per_n_lines(fits.get("per_n", {})),
+        *collapse_lines(fits.collapse),
+        *mechanics_over_n_lines(fits.mechanics),
+        *per_n_lines(fits.per_n or {}),
     ]
     lines += ["", "cost on this machine (core-minutes, from the run files' wall times):"]
     lines += cost_lines(directory)

@@ -195,13 +195,14 @@ def test_the_fits_recover_planted_laws():
     assert branch["amplitude"] == pytest.approx(0.3 / np.sqrt(0.5), rel=0.05)
     assert branch["n_samples"] == 16 and branch["n_g_nonpositive"] == 0
     # the same states as N = 1024: p N^2 x 16, G N x 4: on the same branch (that is the collapse)
+    from jamsweep.analysis.results import Mechanics
     from jamsweep.analysis.summary import mechanics_over_n_lines
 
     both = pd.concat([runs, runs.assign(n_particles=1024)], ignore_index=True)
-    over_n = mech_fits.fits(both, both)["collapse"]["per_n"]
-    assert over_n["1024"]["amplitude"] == pytest.approx(branch["amplitude"], rel=0.05)
-    assert mechanics_over_n_lines(fits) == []  # one N: no table
-    lines = mechanics_over_n_lines(mech_fits.fits(both, both))
+    over_n = Mechanics.model_validate(mech_fits.fits(both, both))
+    assert over_n.collapse.per_n["1024"].amplitude == pytest.approx(branch["amplitude"], rel=0.05)
+    assert mechanics_over_n_lines(Mechanics.model_validate(fits)) == []  # one N: no table
+    lines = mechanics_over_n_lines(over_n)
     cells = [r.split("|")[1].strip() for r in lines if r.startswith("|")]
     assert [c for c in cells if c.isdigit()] == ["256", "1024"]
 

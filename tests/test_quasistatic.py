@@ -523,17 +523,17 @@ def test_reduce_fits_each_state_against_its_own_phi_j(campaign):
     assert set(red.samples["method"]) == {"quasistatic"}
     merged = red.runs.merge(red.samples[["rho", "seed", "phi_c"]], on=["rho", "seed"])
     np.testing.assert_array_equal(merged["phi_c"], merged["phi_j"])
-    assert red.fits["phi_c_method"].startswith("quasistatic")
-    assert "p N^2 / k_n > 10 (every protocol)" in red.fits["scaling_window"]
-    exponents = red.fits["exponents"]
+    assert red.fits.quasistatic and red.fits.phi_c_method.startswith("quasistatic")
+    assert "p N^2 / k_n > 10 (every protocol)" in red.fits.scaling_window
+    exponents = red.fits.exponents
     above = red.runs[(red.runs["jammed"] == 1) & (fit.pn2(red.runs) > 10)]
-    assert 3 <= exponents["mu"]["n_points"] == len(above) < len(red.runs)  # the cut applies
-    assert exponents["mu"]["value"] == pytest.approx(1.0, abs=0.05)  # harmonic
+    assert 3 <= exponents["mu"].n_points == len(above) < len(red.runs)  # the cut applies
+    assert exponents["mu"].value == pytest.approx(1.0, abs=0.05)  # harmonic
     # psi - mu is what the growth of the network over the window makes it, exactly
-    split = red.fits["corrections"]["pressure"]
-    psi_minus_mu = exponents["psi"]["value"] - exponents["mu"]["value"]
-    assert split["minus_mu"]["value"] == pytest.approx(psi_minus_mu, abs=1e-9)
-    assert split["sum_of_factors"] == pytest.approx(psi_minus_mu, abs=1e-9)
+    split = red.fits.corrections.pressure
+    psi_minus_mu = exponents["psi"].value - exponents["mu"].value
+    assert split.minus_mu.value == pytest.approx(psi_minus_mu, abs=1e-9)
+    assert split.sum_of_factors == pytest.approx(psi_minus_mu, abs=1e-9)
 
 
 def test_reduce_refuses_to_mix_quasistatic_states_with_other_runs(campaign, tmp_path):

@@ -143,6 +143,27 @@ def test_reduce_writes_every_figure_and_its_tables(campaign):
         assert len(pd.read_csv(out / "tables" / f"{table}.csv")) > 0, table
 
 
+def test_fits_json_is_the_typed_reduction_and_the_figures_read_it(campaign, tmp_path):
+    """What reduce returns is what fits.json holds, read back through the same models; figures
+    of a fits.json whose field was renamed fail with the field's name instead of leaving a
+    curve out."""
+    import shutil
+
+    from jamsweep.analysis import plots
+    from jamsweep.analysis.reduce import reduce
+    from jamsweep.analysis.results import FitsError, load_fits
+
+    out, _ = campaign
+    assert reduce(out).fits.to_json() == load_fits(out / "tables" / "fits.json").to_json()
+    tables = tmp_path / "tables"
+    shutil.copytree(out / "tables", tables)
+    data = json.loads((tables / "fits.json").read_text())
+    data["exponents"]["eta_plus"]["val"] = data["exponents"]["eta_plus"].pop("value")
+    (tables / "fits.json").write_text(json.dumps(data))
+    with pytest.raises(FitsError, match="exponents.eta_plus.val"):
+        plots.draw_all(tables, tmp_path / "figures")
+
+
 def test_recompute_reproduces_the_stored_observables(campaign):
     out, _ = campaign
     stored = pd.read_parquet(out / "tables" / "runs.parquet").sort_values("run_id")

@@ -1,13 +1,18 @@
 """The window rule, the window scans and local exponents, the corrections-to-scaling splits and the
 relation verdicts, on planted data with known answers."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from jamsweep.analysis import corrections, fit, relations, summary, windows
+from jamsweep.analysis.results import parse_fits
+
+ROOT = Path(__file__).resolve().parents[1]
 
 N = 256  # small, so that the decades below Delta phi ~ 1e-5 are in the finite-size regime
 
@@ -176,25 +181,26 @@ def test_the_gaussian_tail_predicts_the_largest_force():
 
 
 def test_relations_are_marked_rejected_with_their_sigma():
-    fits = {
-        "exponents": {"mu": {"value": 1.0, "stderr": 0.004}},
-        "force_coefficients": {
-            "exponents": {
-                "B0": {"value": -1.01, "stderr": 0.02},
-                "b2": {"value": -1.80, "stderr": 0.02},
-            },
-            "b0": {"1.4": {"mean": 0.945, "stderr": 0.042, "pooled_a0": 0.536}},
-        },
-        "force_fit": {"1.4": {"a0": {"value": 0.536, "stderr": 0.03}}},
+    """Planted exponents in the committed demo fits: Eq. 17 within 1 sigma of the report, Eq. 21
+    10 sigma off, Eq. 19 (b0 against a0) with both errors combined."""
+    data = json.loads((ROOT / "docs/reproduction/demo-fits.json").read_text())
+    data["exponents"]["mu"] |= {"value": 1.0, "stderr": 0.004}
+    fc = data["force_coefficients"]
+    fc["exponents"] = {
+        "B0": fc["exponents"]["B0"] | {"value": -1.01, "stderr": 0.02},
+        "b2": fc["exponents"]["b2"] | {"value": -1.80, "stderr": 0.02},
     }
-    rows = relations.relations(fits)
-    verdict = {(r["equation"], r["against"]): r for r in rows}
-    assert verdict[("17", "report (μ = 1)")]["verdict"] == "consistent"
-    assert verdict[("21", "report (μ = 1)")]["verdict"] == "rejected"
-    assert verdict[("21", "report (μ = 1)")]["sigma"] == pytest.approx(10.0)
+    fc["B1"] = {}
+    fc["b0"] = {"1.4": {"mean": 0.945, "stderr": 0.042, "pooled_a0": 0.536}}
+    data["force_fit"]["1.4"]["a0"] = {"value": 0.536, "stderr": 0.03}
+    rows = relations.relations(parse_fits(data))
+    verdict = {(r.equation, r.against): r for r in rows}
+    assert verdict[("17", "report (μ = 1)")].verdict == "consistent"
+    assert verdict[("21", "report (μ = 1)")].verdict == "rejected"
+    assert verdict[("21", "report (μ = 1)")].sigma == pytest.approx(10.0)
     b0 = verdict[("19", "pooled a0")]
-    assert b0["verdict"] == "rejected"
-    assert b0["sigma"] == pytest.approx((0.945 - 0.536) / math.hypot(0.042, 0.03))
+    assert b0.verdict == "rejected"
+    assert b0.sigma == pytest.approx((0.945 - 0.536) / math.hypot(0.042, 0.03))
     printed = summary.relation_lines(rows)
     assert any(
         "Eq. 19: b0 = a0, ρ = 1.4" in line and "rejected (+7.9σ)" in line for line in printed

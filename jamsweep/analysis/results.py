@@ -23,6 +23,12 @@ Real = float | None  # None where JSON holds a NaN (e.g. an error from a single 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", populate_by_name=True)
 
+    def to_json(self) -> str:
+        """The JSON of the fields that were set, in the model's order; NaN as null (through
+        pydantic's JSON: model_dump keeps NaN)."""
+        text = self.model_dump_json(by_alias=True, exclude_unset=True)
+        return json.dumps(json.loads(text), indent=1)
+
 
 class Note(_Model):
     """A section that could not be fitted, and why."""
@@ -39,11 +45,12 @@ class Fitted(Estimate):
     n_points: int
 
 
-class Exponent(Fitted):
+class Exponent(Estimate):
     """A power law's exponent, shared by every rho, with the report's (or literature's) value
     and the range of x its points span."""
 
     report: Real = None
+    n_points: int
     delta_phi_window: list[float] | None = None
     delta_z_window: list[float] | None = None
 
@@ -344,12 +351,6 @@ class Fits(_Model):
     @property
     def quasistatic(self) -> bool:
         return self.phi_c_method.startswith("quasistatic")
-
-    def to_json(self) -> str:
-        """fits.json's text: the fields the reduction set, in this model's order."""
-        # through pydantic's JSON, which writes NaN as null (model_dump keeps NaN)
-        text = self.model_dump_json(by_alias=True, exclude_unset=True)
-        return json.dumps(json.loads(text), indent=1)
 
 
 class FitsError(ValueError):
