@@ -10,6 +10,7 @@ The few names a notebook needs (docs/guide/python.md; the API reference: docs/ap
     mech = jamsweep.mechanics("results/demo/runs/<id>.h5")  # moduli, stability, modes
     red = jamsweep.reduce("results/demo")                  # DataFrames (.runs, .samples, ...)
     print(jamsweep.summary(red.fits))                      # the tables `jamsweep reduce` prints
+    fits = jamsweep.load_fits("results/demo/tables/fits.json")  # typed Fits, read back
 
 Names are imported on first use, so `import jamsweep` (and the command line) stays quick.
 The package is in wings that import one way: sim <- campaign <- analysis <- bench <- cli.
@@ -35,6 +36,9 @@ _API = {
     "mechanics": ("jamsweep.campaign.mechanics", "mechanics"),
     "reduce": ("jamsweep.analysis.reduce", "reduce"),
     "summary": ("jamsweep.analysis.summary", "summary"),
+    "Fits": ("jamsweep.analysis.results", "Fits"),
+    "FitsError": ("jamsweep.analysis.results", "FitsError"),
+    "load_fits": ("jamsweep.analysis.results", "load_fits"),
 }
 
 __all__ = ["__version__", *_API]

@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 import jamsweep
+from jamsweep.analysis.reduce import write_tables
 from jamsweep.campaign.task import make_tasks
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,7 +22,8 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def after_make_demo(tmp_path_factory):
     """A directory where the examples' `configs/` and `results/demo` exist: the repository's
-    configs, and a three-run stand-in for the demo campaign (N = 64)."""
+    configs, and a three-run stand-in for the demo campaign (N = 64), reduced as `make demo`
+    reduces it (its tables/fits.json)."""
     here = tmp_path_factory.mktemp("examples")
     (here / "configs").symlink_to(ROOT / "configs")
     cfg = jamsweep.parse_config(
@@ -35,6 +37,7 @@ def after_make_demo(tmp_path_factory):
     )
     for task in make_tasks(jamsweep.expand_grid(cfg)):
         assert all(r.status.written for r in task.execute(cfg.output))
+    write_tables(cfg.output, jamsweep.reduce(cfg.output))
     return here
 
 

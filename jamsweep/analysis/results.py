@@ -323,7 +323,20 @@ class Collapse(_Model):
 
 
 class Fits(_Model):
-    """Everything `jamsweep reduce` fits, as `DIR/tables/fits.json` holds it."""
+    """Everything `jamsweep reduce` fits, as `DIR/tables/fits.json` holds it (docs/reduce.md).
+
+    Maps keyed by rho use ``f"{rho:g}"`` (``"1.4"``); sections only some campaigns have are
+    None where absent. `Reduced.fits` is one; `load_fits` reads one back.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> fits = jamsweep.load_fits("results/demo/tables/fits.json")  # after `make demo`
+    >>> sorted(fits.phi_c), fits.counts.complete
+    (['1.4'], 3)
+    >>> fits.collapse is None  # the N dZ collapse: quasistatic campaigns only
+    True
+    """
 
     phi_c: dict[str, PhiC]
     phi_c_method: str
@@ -354,7 +367,17 @@ class Fits(_Model):
 
 
 class FitsError(ValueError):
-    """A fits.json that the models do not accept: the message names the file and the fields."""
+    """A fits.json that the models do not accept: the message names the file and the fields.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> try:
+    ...     jamsweep.load_fits("configs/demo.yaml")
+    ... except jamsweep.FitsError as err:
+    ...     print(str(err).split(":")[0])
+    configs/demo.yaml
+    """
 
 
 def parse_fits(data: dict, source: str = "fits") -> Fits:
@@ -367,7 +390,33 @@ def parse_fits(data: dict, source: str = "fits") -> Fits:
 
 
 def load_fits(path: Path | str) -> Fits:
-    """DIR/tables/fits.json (or a committed copy) read back through the models."""
+    """A reduction's fits read back: DIR/tables/fits.json, or a committed copy of one.
+
+    Parameters
+    ----------
+    path
+        The fits.json file.
+
+    Returns
+    -------
+    Fits
+        The typed results; `summary` prints them as `jamsweep reduce` does.
+
+    Raises
+    ------
+    FitsError
+        The file is missing or not JSON, or a field is missing, renamed or of the wrong type
+        (the message names each, by its path in the file).
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> fits = jamsweep.load_fits("results/demo/tables/fits.json")  # after `make demo`
+    >>> fits.phi_c_method.split(":")[0]
+    'z_jump'
+    >>> jamsweep.summary(fits).splitlines()[0]
+    '3 complete runs (as stored in /observables); 0 failed, 0 unreadable'
+    """
     return _load(Fits, path)
 
 
