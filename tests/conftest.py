@@ -81,3 +81,41 @@ def write_campaign(tmp_path, name: str = "tiny", seeds=(1,), **sections):
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(cfg))
     return path, out
+
+
+def _line_data(axes) -> list:
+    return [
+        (ax.get_title(), line.get_label(), line.get_xydata().tolist())
+        for ax in np.asarray(axes, dtype=object).flat
+        for line in ax.get_lines()
+    ]
+
+
+def figures_draw_on_given_axes(tables_dir) -> list[str]:
+    """A notebook's axes: each figure that DIR/tables can draw returns the axes it was given,
+    with the same curves it draws on a figure of its own, and too few axes for its panels is
+    an error saying how many. Returns the names of the figures drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jamsweep.analysis.plots import FIGURES, Tables
+
+    t = Tables(tables_dir)
+    drawn = []
+    for name, draw in FIGURES.items():
+        own = draw(t)
+        if own is None:
+            continue
+        drawn.append(name)
+        n = np.asarray(own, dtype=object).size
+        _, axes = plt.subplots(1, n, squeeze=False)
+        given = axes[0] if n > 1 else axes[0, 0]
+        assert draw(t, ax=given) is given, name
+        assert _line_data(given) == _line_data(own), name
+        if n > 1:
+            with pytest.raises(ValueError, match=f"draws {n} panels, got {n - 1} axes"):
+                draw(t, ax=axes[0][:-1])
+        plt.close("all")
+    return drawn

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import figures_draw_on_given_axes
 from typer.testing import CliRunner
 
 from jamsweep.analysis import mechanics as mech_fits
@@ -121,6 +122,8 @@ def test_reduce_carries_the_mechanics_into_its_tables(campaign):
     assert cli("reduce", out, "--figures").exit_code == 0
     for name in ("mech01_dos", "mech02_moduli", "mech03_collapse"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 10_000, name
+    drawn = figures_draw_on_given_axes(out / "tables")
+    assert {"mech01_dos", "mech02_moduli", "mech03_collapse"} <= set(drawn)
     dos = pd.read_csv(out / "tables" / "mechanics_dos.csv")
     assert set(dos["n_states"]) == {2}  # two samples per delta_phi
     # over several N, D(omega) is of the largest N only (here: each state again as N/2)

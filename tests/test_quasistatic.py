@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import make_spec
+from conftest import figures_draw_on_given_axes, make_spec
 
 from jamsweep.campaign.task import make_tasks
 from jamsweep.sim import observables
@@ -585,6 +585,7 @@ def test_reduce_draws_the_collapse_of_quasistatic_states(campaign):
     run_cli("reduce", out, "--figures")
     assert (out / "figures" / "decades_collapse.png").stat().st_size > 10_000
     assert len(pd.read_csv(out / "tables" / "collapse.csv")) == 12
+    assert {"decades_collapse", "fig04_scalings"} <= set(figures_draw_on_given_axes(out / "tables"))
 
 
 def test_shards_keep_each_chain_whole(tmp_path):

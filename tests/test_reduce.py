@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import random_disks, write_campaign
+from conftest import figures_draw_on_given_axes, random_disks, write_campaign
 from scipy.optimize import curve_fit
 from typer.testing import CliRunner
 
@@ -162,6 +162,12 @@ def test_fits_json_is_the_typed_reduction_and_the_figures_read_it(campaign, tmp_
     (tables / "fits.json").write_text(json.dumps(data))
     with pytest.raises(FitsError, match="exponents.eta_plus.val"):
         plots.draw_all(tables, tmp_path / "figures")
+
+
+def test_every_figure_draws_on_the_axes_it_is_given(campaign):
+    out, _ = campaign
+    drawn = figures_draw_on_given_axes(out / "tables")
+    assert len(drawn) >= 12  # every figure of a growth campaign (not the quasistatic, mechanics)
 
 
 def test_recompute_reproduces_the_stored_observables(campaign):

@@ -1,10 +1,15 @@
-"""The figures `reduce --figures` draws: each a function (tables, pyplot) -> Figure or None,
-registered under its file name by @figure (analysis.plots, analysis.scaling_plots,
-analysis.mechanics_plots), and the colour map they share."""
+"""The figures `reduce --figures` draws, and what they share. Each is a function
+`(tables, ax=None) -> axes or None`, registered under its file name by @figure
+(analysis.plots, analysis.scaling_plots, analysis.mechanics_plots): with `ax` it draws on the
+axes given (a notebook's, to compose), without it on a new figure of its own; it returns the
+axes it drew on, or None when the tables lack what it needs."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+
+import numpy as np
 
 FIGURES: dict[str, Callable] = {}
 
@@ -17,8 +22,47 @@ def figure(name: str):
     return register
 
 
-def value_colors(values, plt, cmap: str = "viridis") -> dict:
-    """One colour per distinct value (a rho, a delta_phi), evenly along `cmap`."""
+def panels(ax, n: int, figsize: tuple[float, float], ncols: int | None = None):
+    """The n axes a figure draws on, and whether its figure is its own: `ax` as given (one
+    Axes for one panel, else a sequence or array of n), or a new figure of n panels in rows of
+    `ncols` (one row by default). A figure of its own is laid out when drawn (`finish`)."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ncols = ncols or n
+        fig, axes = plt.subplots(math.ceil(n / ncols), ncols, figsize=figsize, squeeze=False)
+        return list(axes.flat), True
+    axes = list(np.asarray(ax, dtype=object).flat)
+    if len(axes) != n:
+        raise ValueError(f"this figure draws {n} panel{'s' * (n != 1)}, got {len(axes)} axes")
+    return axes, False
+
+
+def finish(axes: list, own: bool, ax, layout: bool = True):
+    """What a figure returns: the axes as they were given (or the new figure's: one Axes, or
+    an array of them); its own figure laid out tight."""
+    if own and layout:
+        axes[0].figure.tight_layout()
+    if ax is not None:
+        return ax
+    return axes[0] if len(axes) == 1 else np.array(axes, dtype=object)
+
+
+def figure_of(axes):
+    """The matplotlib Figure a figure function's return value is on."""
+    return np.asarray(axes, dtype=object).flat[0].figure
+
+
+def value_colors(values, cmap: str = "viridis") -> dict:
+    """One colour per distinct value (a rho, a delta_phi, an N), evenly along `cmap`."""
+    import matplotlib
+
     values = sorted(set(values))
-    m = plt.get_cmap(cmap)
+    m = matplotlib.colormaps[cmap]
     return {v: m(i / max(len(values) - 1, 1)) for i, v in enumerate(values)}
+
+
+def power_law(ax, amplitude: float, exponent: float, x_range, style: str = "-", **kw) -> None:
+    """amplitude * x**exponent on log-log axes over x_range (20 points, geometric)."""
+    x = np.geomspace(*x_range, kw.pop("points", 20))
+    ax.loglog(x, amplitude * x**exponent, style, **kw)

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-REPORT_FORCE_FIT = {"A0": 0.076, "A1": 0.74, "a0": 0.23, "a1": 0.11, "a2": 0.36}  # rho = 1.4
+REPORT_RHO = 1.4  # the size ratio of the report's force fit, and of its single-rho figures
+REPORT_FORCE_FIT = {"A0": 0.076, "A1": 0.74, "a0": 0.23, "a1": 0.11, "a2": 0.36}  # at REPORT_RHO
 PARAMS = tuple(REPORT_FORCE_FIT)
 AT_BOUND = 1e-8  # an Eq. 15 parameter below this sits on its lower bound 0
 CURVE_AT = (0.05, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)
@@ -126,7 +127,7 @@ def force_fit(scaled_forces: np.ndarray, bins: int = 40, f_max: float = 4.0) -> 
         }
         for f in CURVE_AT
     }
-    out["report_rho_1.4"] = REPORT_FORCE_FIT
+    out[f"report_rho_{REPORT_RHO:g}"] = REPORT_FORCE_FIT
     return out
 
 

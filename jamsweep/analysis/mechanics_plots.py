@@ -7,49 +7,49 @@ from __future__ import annotations
 
 import numpy as np
 
-from jamsweep.analysis.figure_registry import figure, value_colors
+from jamsweep.analysis.figure_registry import figure, finish, panels, power_law, value_colors
 
 
 @figure("mech01_dos")
-def dos(t, plt):
+def dos(t, ax=None):
     """D(omega) averaged over samples, one curve per delta_phi, each rho a panel; omega* dots."""
     d = t["mechanics_dos"]
     if d.empty:
         return None
     rhos = sorted(d["rho"].unique())
-    fig, axes = plt.subplots(1, len(rhos), figsize=(5.5 * len(rhos), 4.2), squeeze=False)
-    for ax, rho in zip(axes[0], rhos, strict=True):
+    axes, own = panels(ax, len(rhos), (5.5 * len(rhos), 4.2))
+    for a, rho in zip(axes, rhos, strict=True):
         sub = d[d["rho"] == rho]
-        colors = value_colors(sub["delta_phi"], plt, "plasma")
+        colors = value_colors(sub["delta_phi"], "plasma")
         for dphi, g in sub.groupby("delta_phi"):
             ok = g["dos"] > 0
-            ax.loglog(g["omega"][ok], g["dos"][ok], color=colors[dphi], lw=1.2, label=f"{dphi:.1e}")
+            a.loglog(g["omega"][ok], g["dos"][ok], color=colors[dphi], lw=1.2, label=f"{dphi:.1e}")
             w = g["omega_star"].iloc[0]
             if np.isfinite(w):
-                ax.plot([w], [np.interp(w, g["omega"], g["dos"])], "o", color=colors[dphi], ms=5)
-        ax.set_xlabel("ω (1/t_u)")
-        ax.set_ylabel("D(ω)")
+                a.plot([w], [np.interp(w, g["omega"], g["dos"])], "o", color=colors[dphi], ms=5)
+        a.set_xlabel("ω (1/t_u)")
+        a.set_ylabel("D(ω)")
         n = f", N = {sub['n_particles'].iloc[0]}" if "n_particles" in sub else ""
-        ax.set_title(f"ρ = {rho:g}{n}: D(ω), ω* marked")
-        ax.legend(title="Δφ", fontsize=6, ncol=2)
-    return fig
+        a.set_title(f"ρ = {rho:g}{n}: D(ω), ω* marked")
+        a.legend(title="Δφ", fontsize=6, ncol=2)
+    return finish(axes, own, ax, layout=False)
 
 
 @figure("mech02_moduli")
-def moduli(t, plt):
+def moduli(t, ax=None):
     """G/k_n and B/k_n against delta_phi, every state, with the fitted G law."""
     runs = t.runs
     if "shear_modulus" not in runs or runs["shear_modulus"].isna().all():
         return None
     have = runs[(runs["jammed"] == 1) & runs["shear_modulus"].notna() & (runs["delta_phi"] > 0)]
-    colors = value_colors(have["rho"], plt)
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    colors = value_colors(have["rho"])
+    (a,), own = panels(ax, 1, (6, 4.5))
     for rho, g in have.groupby("rho"):
         stable = g["strain_stable"] == 1
-        ax.loglog(
+        a.loglog(
             g["delta_phi"], g["bulk_modulus"] / g["k_n"], "s", ms=3, color=colors[rho], alpha=0.5
         )
-        ax.loglog(
+        a.loglog(
             g["delta_phi"][stable],
             (g["shear_modulus"] / g["k_n"])[stable],
             "o",
@@ -57,7 +57,7 @@ def moduli(t, plt):
             color=colors[rho],
             label=f"G, ρ = {rho:g}",
         )
-        ax.loglog(
+        a.loglog(
             g["delta_phi"][~stable],
             (g["shear_modulus"] / g["k_n"])[~stable],
             "x",
@@ -67,42 +67,37 @@ def moduli(t, plt):
     m = t.fits.mechanics.moduli if t.fits.mechanics else None
     e = m.exponents.get("gamma") if m else None
     if e:
-        x = np.geomspace(have["delta_phi"].min(), have["delta_phi"].max(), 50)
-        for rho, a in m.amplitudes.items():
-            k_n = float(have["k_n"].iloc[0])
-            ax.loglog(
-                x,
-                a["A_G"].value * x**e.value / k_n,
-                "-",
-                color=colors.get(float(rho), "k"),
-                lw=1,
-            )
-        ax.text(0.05, 0.92, f"G ∝ Δφ^{e.value:.3f} ± {e.stderr:.3f}", transform=ax.transAxes)
-    ax.set_xlabel("Δφ")
-    ax.set_ylabel("modulus / k_n")
-    ax.set_title("B (squares) and G (circles; ×: unstable to a box shear)")
-    ax.legend(fontsize=7, loc="lower right")
-    return fig
+        span = (have["delta_phi"].min(), have["delta_phi"].max())
+        k_n = float(have["k_n"].iloc[0])
+        for rho, amp in m.amplitudes.items():
+            color = colors.get(float(rho), "k")
+            power_law(a, amp["A_G"].value / k_n, e.value, span, color=color, lw=1, points=50)
+        a.text(0.05, 0.92, f"G ∝ Δφ^{e.value:.3f} ± {e.stderr:.3f}", transform=a.transAxes)
+    a.set_xlabel("Δφ")
+    a.set_ylabel("modulus / k_n")
+    a.set_title("B (squares) and G (circles; ×: unstable to a box shear)")
+    a.legend(fontsize=7, loc="lower right")
+    return finish([a], own, ax, layout=False)
 
 
 @figure("mech03_collapse")
-def collapse(t, plt):
+def collapse(t, ax=None):
     """G N / k_n against p N^2 / k_n per N (Goodrich, Liu & Nagel 2012), unstable states as x;
     beside it the fraction unstable to a box strain per decade of p N^2 / k_n, per N."""
     c = t["mechanics_collapse"]
     if c.empty:
         return None
     c = c[(c["pn2"] > 0) & (c["gn"] > 0)]
-    colors = value_colors(c["n_particles"], plt, "cividis")
-    fig, (ax, right) = plt.subplots(1, 2, figsize=(11, 4.5))
+    colors = value_colors(c["n_particles"], "cividis")
+    (a, right), own = panels(ax, 2, (11, 4.5))
     for n, g in c.groupby("n_particles"):
         stable = g["strain_stable"] == 1
-        ax.loglog(g["pn2"][stable], g["gn"][stable], "o", ms=3, color=colors[n], label=f"N = {n}")
-        ax.loglog(g["pn2"][~stable], g["gn"][~stable], "x", ms=4, color=colors[n])
-    ax.set_xlabel("p N² / k_n")
-    ax.set_ylabel("G N / k_n")
-    ax.set_title("finite-size collapse of G (×: unstable to a box shear)")
-    ax.legend(fontsize=7)
+        a.loglog(g["pn2"][stable], g["gn"][stable], "o", ms=3, color=colors[n], label=f"N = {n}")
+        a.loglog(g["pn2"][~stable], g["gn"][~stable], "x", ms=4, color=colors[n])
+    a.set_xlabel("p N² / k_n")
+    a.set_ylabel("G N / k_n")
+    a.set_title("finite-size collapse of G (×: unstable to a box shear)")
+    a.legend(fontsize=7)
     m = t.fits.mechanics
     by_pn2 = m.instability.by_pn2 if m and m.instability else []
     for n in sorted({u.n_particles for u in by_pn2}):
@@ -113,5 +108,4 @@ def collapse(t, plt):
     right.set_ylabel("fraction unstable to a box strain")
     right.set_title("unstable fraction against p N²")
     right.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
+    return finish([a, right], own, ax)

@@ -5,10 +5,8 @@ leaves out (p N^2 / k_n <= 10, or delta_phi above 0.1) are drawn hollow."""
 
 from __future__ import annotations
 
-import numpy as np
-
 from jamsweep.analysis import fit
-from jamsweep.analysis.figure_registry import figure, value_colors
+from jamsweep.analysis.figure_registry import figure, finish, panels, power_law, value_colors
 
 PANELS = ("mean_overlap", "delta_z", "delta_z_iso", "pressure", "max_overlap")
 LOCAL = ("mu", "zeta", "zeta_iso", "psi", "lambda")
@@ -27,15 +25,14 @@ def _law_panel(ax, runs, window, obs, fits, colors) -> None:
         if e and a:
             # fits.json before 0.3 did not store the span: the window's, which it fitted over
             span = e.delta_phi_window or (window["delta_phi"].min(), window["delta_phi"].max())
-            x = np.geomspace(*span, 20)
-            ax.loglog(x, a.value * x**e.value, "-", color=c, lw=0.8)
+            power_law(ax, a.value, e.value, span, color=c, lw=0.8)
     title = f"{obs}: {SYMBOL.get(ename, ename)} = {e.value:.3f} ± {e.stderr:.3f}" if e else obs
     ax.set(xlabel="Δφ", ylabel=obs, title=title)
 
 
-def _local_panel(ax, fits, plt) -> None:
+def _local_panel(ax, fits) -> None:
     local = fits.local_exponents or []
-    colors = value_colors(range(len(LOCAL)), plt, "tab10")
+    colors = value_colors(range(len(LOCAL)), "tab10")
     for k, name in enumerate(LOCAL):
         pts = [(w.delta_phi_centre, w.exponents[name]) for w in local if name in w.exponents]
         if not pts:
@@ -55,23 +52,23 @@ def _local_panel(ax, fits, plt) -> None:
 
 
 @figure("fig04_scalings")
-def scalings(t, plt):
+def scalings(t, ax=None):
     runs = t.runs[(t.runs["jammed"] == 1) & (t.runs["delta_phi"] > 0)]
     if runs.empty:
         return None
     if "delta_z_iso" not in runs:
         runs = runs.assign(delta_z_iso=fit.isostatic_excess(runs))
     window = fit.scaling_window(runs)
-    colors = value_colors(runs["rho"], plt)
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
-    for ax, obs in zip(axes.flat, PANELS, strict=False):
-        _law_panel(ax, runs[runs[obs] > 0], window, obs, t.fits, colors)
-    axes[0, 0].legend(fontsize=7)
-    _local_panel(axes.flat[-1], t.fits, plt)
-    fig.suptitle(
-        f"filled: the fit window (0 < Δφ ≤ {fit.MAX_DELTA_PHI:g}, p N²/k_n > {fit.MIN_PN2:g}); "
-        "shaded: decades in the finite-size regime",
-        fontsize=9,
-    )
-    fig.tight_layout()
-    return fig
+    colors = value_colors(runs["rho"])
+    axes, own = panels(ax, len(PANELS) + 1, (13, 7.5), ncols=3)
+    for a, obs in zip(axes, PANELS, strict=False):
+        _law_panel(a, runs[runs[obs] > 0], window, obs, t.fits, colors)
+    axes[0].legend(fontsize=7)
+    _local_panel(axes[-1], t.fits)
+    if own:  # a figure title: only on a figure of its own
+        axes[0].figure.suptitle(
+            f"filled: the fit window (0 < Δφ ≤ {fit.MAX_DELTA_PHI:g}, p N²/k_n > "
+            f"{fit.MIN_PN2:g}); shaded: decades in the finite-size regime",
+            fontsize=9,
+        )
+    return finish(axes, own, ax)

@@ -74,10 +74,10 @@ def force_rows(fits: Fits) -> list[list[str]]:
             rows.append([f"P(f*) fit, ρ = {rho}", d.note, ""])
             continue
         for k in forcefit.PARAMS:
-            report = f"{forcefit.REPORT_FORCE_FIT[k]}" if rho == "1.4" else "—"
+            report = f"{forcefit.REPORT_FORCE_FIT[k]}" if rho == f"{forcefit.REPORT_RHO:g}" else "—"
             p = getattr(d, k)
             rows.append([f"{k} (Eq. 15), ρ = {rho}", _pm(p.value, p.stderr), report])
-    near = nearest_force_fit(ff, 1.4)
+    near = nearest_force_fit(ff, forcefit.REPORT_RHO)
     if near is not None:
         for f_star, c in ff[near].curve.items():
             rows.append([f"P(f* = {f_star}) from the fit, ρ = {near}", _pm(c.ours), _pm(c.report)])
