@@ -61,7 +61,11 @@ def test_reproduction_doc_quotes_the_saved_outputs():
 
     doc = (ROOT / "docs" / "reproduction.md").read_text().splitlines()
     saved = "\n".join(p.read_text() for p in (ROOT / "docs" / "reproduction").glob("*.md"))
-    assembled = ("| difference (README) |", "| quantity | η_n = 1 (default) |", "| part | runs |")
+    assembled = (
+        "| difference from the report |",
+        "| quantity | η_n = 1 (default) |",
+        "| part | runs |",
+    )
     table, checked = None, 0
     for line in doc:
         if not line.startswith("|"):
