@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 import jamsweep
+from jamsweep.analysis.reduce import write_tables
 from jamsweep.campaign.store import run_path
 from jamsweep.campaign.task import make_tasks
 
@@ -84,11 +85,17 @@ def test_mechanics_of_a_stored_static_state(campaign):
     np.testing.assert_array_equal(from_file.arrays["omega2"], from_arrays.arrays["omega2"])
 
 
-def test_reduce_and_summary(campaign):
+def test_reduce_and_summary(campaign, tmp_path):
     protocol, _, _, specs, out = campaign
     red = jamsweep.reduce(out)
     assert len(red.runs) == len(specs) and set(red.runs["protocol"]) == {protocol}
-    assert isinstance(jamsweep.summary(red.fits), str)
+    assert isinstance(red.fits, jamsweep.Fits)
+    assert red.fits.quasistatic == (protocol == "quasistatic")
+    path = write_tables(tmp_path, red) / "fits.json"  # the tables beside, not in, the campaign
+    assert jamsweep.summary(jamsweep.load_fits(path)) == jamsweep.summary(red.fits)
+    path.write_text(path.read_text().replace('"n_runs"', '"n_run"', 1))
+    with pytest.raises(jamsweep.FitsError, match="n_run"):
+        jamsweep.load_fits(path)
 
 
 def test_a_growth_scene_refuses_a_quasistatic_spec(campaign):

@@ -172,6 +172,17 @@ def test_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
     assert [line for line in quoted if line not in saved] == []
 
 
+def test_finite_size_cost_is_the_saved_cost_table():
+    """The finite-size page's cost in core-hours is the saved cost table's total."""
+    import re
+
+    saved = (ROOT / "docs/reproduction/decades/collapse-N.md").read_text()
+    cost = saved[saved.index("cost on this machine") :].splitlines()
+    total = float(_cells(next(r for r in cost if r.startswith("| all ")))[-1])
+    quoted = re.search(r"The campaign took ([\d.]+) core-hours", _page("results/finite-size.md"))
+    assert quoted and float(quoted.group(1)) == round(total / 60, 1)
+
+
 def test_mechanics_tables_are_what_reduce_prints():
     """The mechanics page's tables are what `reduce` prints of the committed decades fits'
     mechanics (docs/reproduction/mechanics-fits.json)."""
