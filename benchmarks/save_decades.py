@@ -37,6 +37,8 @@ def main() -> None:
     directory = Path(sys.argv[1] if len(sys.argv) > 1 else ROOT / "results" / "decades")
     fits = load_fits(directory / "tables" / "fits.json")
     mechanics = fits.mechanics
+    if mechanics is None or not mechanics.n_with:
+        sys.exit(f"{directory}: no mechanics in its fits (run `jamsweep mechanics` and reduce)")
     without = json.loads(fits.to_json())
     without.pop("mechanics", None)
     write_text_atomic(DOCS / "decades-fits.json", json.dumps(without, indent=1) + "\n")

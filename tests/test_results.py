@@ -2,6 +2,7 @@
 back as it was; a missing, renamed or mistyped field is an error that names it."""
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -76,3 +77,22 @@ def test_a_file_that_is_not_json_names_the_file(tmp_path):
     bad.write_text('{"phi_c": ')
     with pytest.raises(FitsError, match=str(bad)):
         load_fits(bad)
+
+
+def test_a_nan_is_written_as_null_and_read_back_as_nan():
+    """As the reduction holds it, so a reloaded Fits draws and prints as the reduction's: the
+    decades file has a single-sample eta_plus error in its local exponents."""
+    fits = load_fits(REPRODUCTION / "decades-fits.json")
+    errors = [
+        w.exponents["eta_plus"].stderr for w in fits.local_exponents if "eta_plus" in w.exponents
+    ]
+    assert any(math.isnan(e) for e in errors)
+    assert '"stderr": null' in fits.to_json() and "NaN" not in fits.to_json()
+
+
+def test_a_selection_from_python_is_described_in_strings():
+    from jamsweep.analysis.results import SelectionUsed
+    from jamsweep.analysis.selection import Selection
+
+    used = Selection(where={"rho": 1.4}, config=Path("c.yaml")).describe() | {"left_out": []}
+    assert SelectionUsed.model_validate(used).where == {"rho": "1.4"}

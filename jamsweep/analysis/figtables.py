@@ -3,8 +3,7 @@
 Per rho one *showcase sample* (the lowest seed with a phi_c bracket, of the largest N in a
 campaign over N: the sizes are not pooled) stands for the curves the
 report shows for single states: g(xi) (Figs. 7-8), P(f) and P(f*) (Figs. 10-11). Fig. 1's
-network is one jammed run of it, preferably at the report's rho = 1.4 and delta_phi near 1e-2;
-Figs. 7 and 8 pick the runs nearest the report's delta_phi.
+network is one jammed run of it, preferably at the report's rho = 1.4 and delta_phi near 1e-2.
 """
 
 from __future__ import annotations
@@ -19,8 +18,6 @@ FORCE_BINS = 40
 SCALED_FORCE_MAX = 5.0
 SHOWCASE_RHO = REPORT_RHO  # the rho single-state figures show where a campaign has it
 NETWORK_DELTA_PHI = 1e-2
-REPORT_GXI_DELTA_PHI = 5.25e-2  # report Fig. 7: g(xi) of one jammed state
-REPORT_JUMP_DELTA_PHI = (-1.74e-2, 2.25e-2)  # report Fig. 8: g(xi) near xi = 1, below and above
 
 
 def build(runs: pd.DataFrame, per_rho: pd.DataFrame, arrays, pooled: dict) -> dict:

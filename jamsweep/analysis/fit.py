@@ -183,6 +183,7 @@ POWER_LAWS = {
     "max_overlap": ("lambda", "A_m", 1),  # Eq. 12
     "g_plus": ("eta_plus", "A_plus", -1),  # Eq. 14
 }
+REPORT_DELTA_G_SLOPE = 0.357  # d<delta>_G/dphi below phi_c (report Sec. IV, Fig. 6)
 REPORT_EXPONENTS = {"mu": 1.0, "zeta": 0.55, "psi": 1.03, "lambda": 0.97, "eta_plus": 0.962}
 
 
@@ -348,6 +349,6 @@ def delta_g_below(runs: pd.DataFrame, far: float = 0.01) -> dict:
             if len(jumps) > 1
             else float("nan"),
             "n_below": int(len(below)),
-            "report_slope": 0.357,
+            "report_slope": REPORT_DELTA_G_SLOPE,
         }
     return out

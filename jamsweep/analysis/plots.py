@@ -48,6 +48,9 @@ from jamsweep.analysis.results import (
 from jamsweep.analysis.summary import nearest_force_fit
 from jamsweep.files import write_files_atomic
 
+REPORT_GXI_DELTA_PHI = 5.25e-2  # report Fig. 7: g(xi) of one jammed state
+REPORT_JUMP_DELTA_PHI = (-1.74e-2, 2.25e-2)  # report Fig. 8: g(xi) near xi = 1, below and above
+
 
 class Tables:
     """Lazy access to DIR/tables: t.runs, t.fits, t["gxi"] (missing tables are empty)."""
@@ -222,7 +225,7 @@ def delta_g(t: Tables, ax=None):
 
 @figure("fig07_gxi")
 def gxi(t: Tables, ax=None):
-    g = _nearest_run(t["gxi"], figtables.REPORT_GXI_DELTA_PHI)
+    g = _nearest_run(t["gxi"], REPORT_GXI_DELTA_PHI)
     if g.empty:
         return None
     (a,), own = panels(ax, 1, (6, 4))
@@ -241,7 +244,7 @@ def gxi_jump(t: Tables, ax=None):
     if t["gxi"].empty:
         return None
     axes, own = panels(ax, 2, (9, 3.5))
-    for a, dphi in zip(axes, figtables.REPORT_JUMP_DELTA_PHI, strict=True):
+    for a, dphi in zip(axes, REPORT_JUMP_DELTA_PHI, strict=True):
         g = _nearest_run(t["gxi"], dphi)
         near = g[(g["xi_lo"] > 0.9) & (g["xi_hi"] < 1.1)]
         a.step(near["xi_lo"], near["g"], where="post", lw=0.8)

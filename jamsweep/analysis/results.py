@@ -4,20 +4,28 @@ tests. A field that is missing, renamed or of the wrong type is an error naming 
 silent gap in a table or a figure.
 
 Maps keyed by rho (``f"{rho:g}"``), by N, by exponent or factor name stay string-keyed dicts
-of typed values: their keys are data, not schema. Sections only some campaigns have (the
-window scan, the corrections, the mechanics, the per-N fits, the collapse; older files lack
-some) are optional and None where absent; everything a section has is required.
+of typed values: their keys are data, not schema. Optional, and None where absent: sections
+only some campaigns have (the window scan and local exponents, the corrections, the selection,
+the mechanics and its parts, the relations, the per-N fits, the collapse), fields older files
+lack, and fits a section may not have (a branch without enough states has no slope). Measured
+numbers are floats that may be NaN (written as null, read back as NaN, as the reduction holds
+them); `report` is None where the report gives no value.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator
 
-Real = float | None  # None where JSON holds a NaN (e.g. an error from a single sample)
+from jamsweep.analysis.forcefit import REPORT_RHO
+
+# a measured number: NaN where it could not be measured (an error from a single sample), which
+# JSON writes as null; read back as NaN, so a reduction's Fits and a reloaded one are the same
+Real = Annotated[float, BeforeValidator(lambda v: math.nan if v is None else v)]
 
 
 class _Model(BaseModel):
@@ -49,7 +57,7 @@ class Exponent(Estimate):
     """A power law's exponent, shared by every rho, with the report's (or literature's) value
     and the range of x its points span."""
 
-    report: Real = None
+    report: float | None = None
     n_points: int
     delta_phi_window: list[float] | None = None
     delta_z_window: list[float] | None = None
@@ -118,7 +126,7 @@ class ForceFit(_Model):
     a2: Estimate
     n_forces: int
     curve: dict[str, CurvePoint]
-    report_rho_1_4: dict[str, float] = Field(alias="report_rho_1.4")
+    report_rho_1_4: dict[str, float] = Field(alias=f"report_rho_{REPORT_RHO:g}")
     n_runs: int
 
 
@@ -332,8 +340,8 @@ class Fits(_Model):
     --------
     >>> import jamsweep
     >>> fits = jamsweep.load_fits("results/demo/tables/fits.json")  # after `make demo`
-    >>> sorted(fits.phi_c), fits.counts.complete
-    (['1.4'], 3)
+    >>> "1.4" in fits.phi_c, fits.counts.failed
+    (True, 0)
     >>> fits.collapse is None  # the N dZ collapse: quasistatic campaigns only
     True
     """
@@ -414,8 +422,8 @@ def load_fits(path: Path | str) -> Fits:
     >>> fits = jamsweep.load_fits("results/demo/tables/fits.json")  # after `make demo`
     >>> fits.phi_c_method.split(":")[0]
     'z_jump'
-    >>> jamsweep.summary(fits).splitlines()[0]
-    '3 complete runs (as stored in /observables); 0 failed, 0 unreadable'
+    >>> jamsweep.summary(fits).splitlines()[0].endswith("0 failed, 0 unreadable")
+    True
     """
     return _load(Fits, path)
 

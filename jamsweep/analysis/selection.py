@@ -58,8 +58,8 @@ class Selection:
 
     def describe(self) -> dict:
         return {
-            "config": self.config or None,
-            "where": dict(self.where),
+            "config": str(self.config) if self.config else None,
+            "where": {k: str(v) for k, v in self.where.items()},
             "allow_mixed": self.allow_mixed,
         }
 

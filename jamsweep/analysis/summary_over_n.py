@@ -38,9 +38,6 @@ def collapse_lines(c: Collapse | None) -> list[str]:
     if c is None or not c.per_n:
         return []
 
-    def cell(value: float | None, fmt: str) -> str:
-        return "—" if value is None else format(value, fmt)
-
     def meet(d: Branches) -> str:
         if d.meet_pn2 is None:
             return "—"
@@ -52,9 +49,9 @@ def collapse_lines(c: Collapse | None) -> list[str]:
             label,
             str(d.n_states),
             "" if d.n_samples is None else str(d.n_samples),
-            cell(d.slope, ".3f"),
-            cell(d.amplitude, ".3g"),
-            cell(d.plateau, ".2f"),
+            _cell(d.slope, ".3f"),
+            _cell(d.amplitude, ".3g"),
+            _cell(d.plateau, ".2f"),
             meet(d),
         ]
 
@@ -70,10 +67,10 @@ def collapse_lines(c: Collapse | None) -> list[str]:
     )
 
 
-def mechanics_over_n_lines(m: Mechanics) -> list[str]:
+def mechanics_over_n_lines(m: Mechanics | None) -> list[str]:
     """A campaign over N: per N the G N branch (analysis.mechanics.gn_collapse) and the
     strain-unstable fraction per decade of p N^2 / k_n."""
-    if m.collapse is None or len(m.collapse.per_n) < 2:
+    if m is None or m.collapse is None or len(m.collapse.per_n) < 2:
         return []
     by_pn2 = m.instability.by_pn2 if m.instability else []
     decades = sorted({u.pn2_from for u in by_pn2})
@@ -82,7 +79,7 @@ def mechanics_over_n_lines(m: Mechanics) -> list[str]:
     for n, d in _by_n(m.collapse.per_n):
         rows.append(
             [n, str(d.n_states), str(d.n_samples)]
-            + [_g3(d.slope), _g3(d.amplitude)]
+            + [_cell(d.slope, ".3g"), _cell(d.amplitude, ".3g")]
             + [str(d.n_g_nonpositive)]
             + [f"{frac[n, x]:.2f}" if (n, x) in frac else "" for x in decades]
         )
@@ -97,5 +94,5 @@ def mechanics_over_n_lines(m: Mechanics) -> list[str]:
     )
 
 
-def _g3(value: float | None) -> str:
-    return "—" if value is None else format(value, ".3g")
+def _cell(value: float | None, fmt: str) -> str:
+    return "—" if value is None else format(value, fmt)
