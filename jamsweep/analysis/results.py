@@ -15,65 +15,39 @@ them); `report` is None where the report gives no value.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator
+from pydantic import Field, ValidationError, field_validator
 
 from jamsweep.analysis.forcefit import REPORT_RHO
-
-# a measured number: NaN where it could not be measured (an error from a single sample), which
-# JSON writes as null; read back as NaN, so a reduction's Fits and a reloaded one are the same
-Real = Annotated[float, BeforeValidator(lambda v: math.nan if v is None else v)]
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
-
-    def to_json(self) -> str:
-        """The JSON of the fields that were set, in the model's order; NaN as null (through
-        pydantic's JSON: model_dump keeps NaN)."""
-        text = self.model_dump_json(by_alias=True, exclude_unset=True)
-        return json.dumps(json.loads(text), indent=1)
-
-
-class Note(_Model):
-    """A section that could not be fitted, and why."""
-
-    note: str
+from jamsweep.analysis.results_base import (  # noqa: F401 (re-exported)
+    Estimate,
+    Exponent,
+    Fitted,
+    Note,
+    PowerLaws,
+    Real,
+    StrictModel,
+    WindowRow,
+)
+from jamsweep.analysis.results_mechanics import (  # noqa: F401 (re-exported)
+    BulkAtJamming,
+    GnBranch,
+    GnCollapse,
+    Instability,
+    Mechanics,
+    UnstableFraction,
+)
 
 
-class Estimate(_Model):
-    value: Real
-    stderr: Real
-
-
-class Fitted(Estimate):
-    n_points: int
-
-
-class Exponent(Estimate):
-    """A power law's exponent, shared by every rho, with the report's (or literature's) value
-    and the range of x its points span."""
-
-    report: float | None = None
-    n_points: int
-    delta_phi_window: list[float] | None = None
-    delta_z_window: list[float] | None = None
-
-    @property
-    def window(self) -> list[float] | None:
-        return self.delta_phi_window or self.delta_z_window
-
-
-class PhiC(_Model):
+class PhiC(StrictModel):
     value: Real
     stderr: Real
     n_samples: int
 
 
-class WeightedSum(_Model):
+class WeightedSum(StrictModel):
     """Eq. 8's weights, fitted to phi_c per rho."""
 
     w1: float
@@ -87,22 +61,14 @@ class WeightedSum(_Model):
     report: dict[str, float]
 
 
-class PowerLaws(_Model):
-    """Shared exponents, amplitudes per rho (then per amplitude name), over n_runs rows."""
-
-    exponents: dict[str, Exponent]
-    amplitudes: dict[str, dict[str, Estimate]] = Field(default_factory=dict)
-    n_runs: int
-
-
-class GPlusConvergence(_Model):
+class GPlusConvergence(StrictModel):
     n_window: int
     n_resolved: int
     eta_plus_fixed_bins: dict[str, Exponent]
     eta_plus_matched_bins: dict[str, Exponent]
 
 
-class DeltaG(_Model):
+class DeltaG(StrictModel):
     slope: float
     slope_stderr: Real
     jump: Real
@@ -111,12 +77,12 @@ class DeltaG(_Model):
     report_slope: float
 
 
-class CurvePoint(_Model):
+class CurvePoint(StrictModel):
     ours: float
     report: float
 
 
-class ForceFit(_Model):
+class ForceFit(StrictModel):
     """Eq. 15 on the pooled f* of one rho."""
 
     A0: Estimate
@@ -134,7 +100,7 @@ class B1Law(Exponent):
     predicted: Real
 
 
-class B0Mean(_Model):
+class B0Mean(StrictModel):
     mean: float
     stderr: Real
     pooled_a0: Real
@@ -150,18 +116,7 @@ class ForceCoefficients(PowerLaws):
     b0: dict[str, B0Mean]
 
 
-class WindowRow(_Model):
-    """The exponents refitted over one window of the scan."""
-
-    delta_phi_from: float
-    delta_phi_to: float
-    pn2_above: float
-    n_states: int
-    rule: bool
-    exponents: dict[str, Exponent]
-
-
-class LocalRow(_Model):
+class LocalRow(StrictModel):
     """The slopes over one decade of Delta phi."""
 
     delta_phi_from: float
@@ -172,7 +127,7 @@ class LocalRow(_Model):
     exponents: dict[str, Exponent]
 
 
-class Split(_Model):
+class Split(StrictModel):
     """An exponent split into the exponents of measured factors (corrections module)."""
 
     n_states: int
@@ -187,7 +142,7 @@ class PressureSplit(Split):
     network_growth: float
 
 
-class OverlapSplit(_Model):
+class OverlapSplit(StrictModel):
     n_states: int
     measured: Fitted
     minus_mu: Fitted
@@ -208,7 +163,7 @@ def _empty_is_none(value: Any) -> Any:
     return None if value == {} else value  # a split with too few states is written as {}
 
 
-class Corrections(_Model):
+class Corrections(StrictModel):
     pressure: PressureSplit | None
     max_overlap: OverlapSplit | None
     g_plus: PeakSplit | None
@@ -219,21 +174,21 @@ class Corrections(_Model):
     )
 
 
-class Counts(_Model):
+class Counts(StrictModel):
     complete: int
     failed: int
     unreadable: int
     left_out: int | None = None
 
 
-class SelectionUsed(_Model):
+class SelectionUsed(StrictModel):
     config: str | None
     where: dict[str, str]
     allow_mixed: bool
     left_out: list[str]
 
 
-class Relation(_Model):
+class Relation(StrictModel):
     """One of Eqs. 17-21 against the fits: consistent, rejected or untested."""
 
     equation: str
@@ -247,61 +202,7 @@ class Relation(_Model):
     verdict: str
 
 
-class BulkAtJamming(_Model):
-    value: Real
-    stderr: Real
-    n_states: int
-    delta_phi_max: float
-
-
-class UnstableFraction(_Model):
-    """The fraction of states unstable to a strain of the box (or with an unstable mode), per N
-    and decade of delta_phi (or of p N^2 / k_n)."""
-
-    n_particles: int
-    delta_phi_from: float | None = None
-    pn2_from: float | None = None
-    n_states: int
-    strain_unstable: Real
-    undefined: int
-    mode_unstable: Real
-
-
-class Instability(_Model):
-    by_delta_phi: list[UnstableFraction]
-    by_pn2: list[UnstableFraction]
-
-
-class GnBranch(_Model):
-    n_states: int
-    n_samples: int
-    n_g_nonpositive: int
-    slope: float | None = None
-    amplitude: float | None = None
-
-
-class GnCollapse(_Model):
-    large_pn2: float
-    per_n: dict[str, GnBranch]
-
-
-class Mechanics(_Model):
-    """The mechanics fits (jamsweep.analysis.mechanics); only the counts where fewer than three
-    states have mechanics."""
-
-    n_with: int
-    n_without: int
-    n_stale: int
-    moduli: PowerLaws | None = None
-    gamma_by_window: list[WindowRow] | None = None
-    omega_star: dict[str, Exponent] | None = None
-    bulk_modulus_at_jamming: dict[str, BulkAtJamming] | None = None
-    instability: Instability | None = None
-    collapse: GnCollapse | None = None
-    window: str | None = None
-
-
-class PerN(_Model):
+class PerN(StrictModel):
     """phi_c (or phi_J) per rho and the power laws over one N's runs."""
 
     phi_c: dict[str, PhiC]
@@ -310,7 +211,7 @@ class PerN(_Model):
     n_runs: int
 
 
-class Branches(_Model):
+class Branches(StrictModel):
     """The two branches of the N dZ collapse and where they meet (jamsweep.analysis.collapse)."""
 
     n_states: int
@@ -323,14 +224,14 @@ class Branches(_Model):
     meet_log10_stderr: float | None = None
 
 
-class Collapse(_Model):
+class Collapse(StrictModel):
     large_pn2: float
     small_pn2: float
     per_n: dict[str, Branches]
     all: Branches
 
 
-class Fits(_Model):
+class Fits(StrictModel):
     """Everything `jamsweep reduce` fits, as `DIR/tables/fits.json` holds it (docs/reduce.md).
 
     Maps keyed by rho use ``f"{rho:g}"`` (``"1.4"``); sections only some campaigns have are
@@ -433,7 +334,7 @@ def load_mechanics(path: Path | str) -> Mechanics:
     return _load(Mechanics, path)
 
 
-def _load(model: type[_Model], path: Path | str):
+def _load(model: type[StrictModel], path: Path | str):
     path = Path(path)
     try:
         data = json.loads(path.read_text())
