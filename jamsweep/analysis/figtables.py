@@ -16,7 +16,6 @@ from jamsweep.sim import observables
 
 FORCE_BINS = 40
 SCALED_FORCE_MAX = 5.0
-SHOWCASE_RHO = REPORT_RHO  # the rho single-state figures show where a campaign has it
 NETWORK_DELTA_PHI = 1e-2
 
 
@@ -102,7 +101,7 @@ def _network_run(show: pd.DataFrame):
     if jammed.empty:
         return None
     rhos = jammed["rho"].unique()
-    rho = rhos[np.argmin(np.abs(rhos - SHOWCASE_RHO))]
+    rho = rhos[np.argmin(np.abs(rhos - REPORT_RHO))]
     cand = jammed[jammed["rho"] == rho]
     return cand.iloc[int(np.argmin(np.abs(np.log(cand["delta_phi"] / NETWORK_DELTA_PHI))))]
 

@@ -22,29 +22,29 @@ def figure(name: str):
     return register
 
 
-def panels(ax, n: int, figsize: tuple[float, float], ncols: int | None = None):
-    """The n axes a figure draws on, and whether its figure is its own: `ax` as given (one
-    Axes for one panel, else a sequence or array of n), or a new figure of n panels in rows of
-    `ncols` (one row by default). A figure of its own is laid out when drawn (`finish`)."""
+def panels(ax, n: int, figsize: tuple[float, float], ncols: int | None = None) -> list:
+    """The n axes a figure draws on: `ax` as given (one Axes for one panel, else a sequence or
+    array of n), or, with `ax` None, a new figure of n panels in rows of `ncols` (one row by
+    default), laid out when drawn (`finish`)."""
     if ax is None:
         import matplotlib.pyplot as plt
 
         ncols = ncols or n
-        fig, axes = plt.subplots(math.ceil(n / ncols), ncols, figsize=figsize, squeeze=False)
-        return list(axes.flat), True
+        _, axes = plt.subplots(math.ceil(n / ncols), ncols, figsize=figsize, squeeze=False)
+        return list(axes.flat)
     axes = list(np.asarray(ax, dtype=object).flat)
     if len(axes) != n:
         raise ValueError(f"this figure draws {n} panel{'s' * (n != 1)}, got {len(axes)} axes")
-    return axes, False
+    return axes
 
 
-def finish(axes: list, own: bool, ax, layout: bool = True):
-    """What a figure returns: the axes as they were given (or the new figure's: one Axes, or
-    an array of them); its own figure laid out tight."""
-    if own and layout:
-        axes[0].figure.tight_layout()
+def finish(axes: list, ax, layout: bool = True):
+    """What a figure returns: `ax` as it was given, or the new figure's axes (one Axes, or an
+    array of them), that figure laid out tight."""
     if ax is not None:
         return ax
+    if layout:
+        axes[0].figure.tight_layout()
     return axes[0] if len(axes) == 1 else np.array(axes, dtype=object)
 
 

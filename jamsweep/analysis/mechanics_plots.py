@@ -17,7 +17,7 @@ def dos(t, ax=None):
     if d.empty:
         return None
     rhos = sorted(d["rho"].unique())
-    axes, own = panels(ax, len(rhos), (5.5 * len(rhos), 4.2))
+    axes = panels(ax, len(rhos), (5.5 * len(rhos), 4.2))
     for a, rho in zip(axes, rhos, strict=True):
         sub = d[d["rho"] == rho]
         colors = value_colors(sub["delta_phi"], "plasma")
@@ -32,7 +32,7 @@ def dos(t, ax=None):
         n = f", N = {sub['n_particles'].iloc[0]}" if "n_particles" in sub else ""
         a.set_title(f"ρ = {rho:g}{n}: D(ω), ω* marked")
         a.legend(title="Δφ", fontsize=6, ncol=2)
-    return finish(axes, own, ax, layout=False)
+    return finish(axes, ax, layout=False)
 
 
 @figure("mech02_moduli")
@@ -43,7 +43,7 @@ def moduli(t, ax=None):
         return None
     have = runs[(runs["jammed"] == 1) & runs["shear_modulus"].notna() & (runs["delta_phi"] > 0)]
     colors = value_colors(have["rho"])
-    (a,), own = panels(ax, 1, (6, 4.5))
+    (a,) = panels(ax, 1, (6, 4.5))
     for rho, g in have.groupby("rho"):
         stable = g["strain_stable"] == 1
         a.loglog(
@@ -77,7 +77,7 @@ def moduli(t, ax=None):
     a.set_ylabel("modulus / k_n")
     a.set_title("B (squares) and G (circles; ×: unstable to a box shear)")
     a.legend(fontsize=7, loc="lower right")
-    return finish([a], own, ax, layout=False)
+    return finish([a], ax, layout=False)
 
 
 @figure("mech03_collapse")
@@ -89,7 +89,7 @@ def collapse(t, ax=None):
         return None
     c = c[(c["pn2"] > 0) & (c["gn"] > 0)]
     colors = value_colors(c["n_particles"], "cividis")
-    (a, right), own = panels(ax, 2, (11, 4.5))
+    a, right = panels(ax, 2, (11, 4.5))
     for n, g in c.groupby("n_particles"):
         stable = g["strain_stable"] == 1
         a.loglog(g["pn2"][stable], g["gn"][stable], "o", ms=3, color=colors[n], label=f"N = {n}")
@@ -108,4 +108,4 @@ def collapse(t, ax=None):
     right.set_ylabel("fraction unstable to a box strain")
     right.set_title("unstable fraction against p N²")
     right.legend(fontsize=7)
-    return finish([a, right], own, ax)
+    return finish([a, right], ax)

@@ -22,7 +22,6 @@ import numpy as np
 import pandas as pd
 
 from jamsweep.analysis import (  # noqa: F401 (mechanics_plots, scaling_plots: their figures)
-    figtables,
     fit,
     forcefit,
     mechanics_plots,
@@ -45,7 +44,6 @@ from jamsweep.analysis.results import (
     WeightedSum,
     load_fits,
 )
-from jamsweep.analysis.summary import nearest_force_fit
 from jamsweep.files import write_files_atomic
 
 REPORT_GXI_DELTA_PHI = 5.25e-2  # report Fig. 7: g(xi) of one jammed state
@@ -108,7 +106,7 @@ def draw_all(tables_dir: Path, out_dir: Path) -> list[Path]:
 
 
 def _nearest_run(
-    table: pd.DataFrame, delta_phi: float, rho: float = figtables.SHOWCASE_RHO
+    table: pd.DataFrame, delta_phi: float, rho: float = forcefit.REPORT_RHO
 ) -> pd.DataFrame:
     """The rows of the run nearest (rho, delta_phi) in a long per-run table."""
     if table.empty:
@@ -128,7 +126,7 @@ def network(t: Tables, ax=None):
     from matplotlib.collections import LineCollection, PatchCollection
     from matplotlib.patches import Circle
 
-    (a,), own = panels(ax, 1, (7, 7))
+    (a,) = panels(ax, 1, (7, 7))
     L = float(seg["box_length"].iloc[0])
     circles = [Circle((r.x, r.y), r.diameter / 2) for r in disks.itertuples()]
     face = np.where(disks["rattler"].astype(bool), "0.6", "0.92")
@@ -157,7 +155,7 @@ def network(t: Tables, ax=None):
         "\nrattlers dark grey",
         fontsize=9,
     )
-    return finish([a], own, ax, layout=False)
+    return finish([a], ax, layout=False)
 
 
 @figure("fig02_phi_c")
@@ -165,7 +163,7 @@ def phi_c(t: Tables, ax=None):
     per, samples = t["phi_c"], t["samples"]
     if per.empty:
         return None
-    (a,), own = panels(ax, 1, (5.5, 4))
+    (a,) = panels(ax, 1, (5.5, 4))
     a.plot(samples["rho"], samples["phi_c"], ".", color="0.6", label="samples")
     a.errorbar(per["rho"], per["phi_c"], per["stderr"], fmt="o", capsize=3, label="mean ± s.e.")
     rho = np.linspace(1.0, 2.6, 100)
@@ -176,7 +174,7 @@ def phi_c(t: Tables, ax=None):
     a.plot(rho, rep["w1"] * fit.phi_1(rho) + rep["w2"] * fit.PHI_2, "--", label="Eq. 8, report")
     a.set(xlabel="ρ", ylabel="φ_c")
     a.legend(fontsize=8)
-    return finish([a], own, ax, layout=False)
+    return finish([a], ax, layout=False)
 
 
 def _window_points(t: Tables) -> pd.DataFrame:
@@ -189,14 +187,14 @@ def amplitudes(t: Tables, ax=None):
     if not amps:
         return None
     names = sorted({a for d in amps.values() for a in d})
-    axes, own = panels(ax, len(names), (3 * len(names), 3))
+    axes = panels(ax, len(names), (3 * len(names), 3))
     for a, name in zip(axes, names, strict=True):
         rho = [float(r) for r, d in amps.items() if name in d]
         v = [d[name].value for d in amps.values() if name in d]
         se = [d[name].stderr or 0.0 for d in amps.values() if name in d]
         a.errorbar(rho, v, se, fmt="o-", capsize=3)
         a.set(xlabel="ρ", title=name)
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 @figure("fig06_delta_g")
@@ -205,7 +203,7 @@ def delta_g(t: Tables, ax=None):
     if runs.empty:
         return None
     colors = value_colors(runs["rho"])
-    (a,), own = panels(ax, 1, (5.5, 4))
+    (a,) = panels(ax, 1, (5.5, 4))
     for rho, g in runs.groupby("rho"):
         m = g.groupby("phi")["mean_overlap_g"].mean()
         a.plot(m.index, m.values, "o-", ms=3, color=colors[rho], label=f"ρ = {rho:g}")
@@ -220,7 +218,7 @@ def delta_g(t: Tables, ax=None):
             )
     a.set(xlabel="φ", ylabel="⟨δ⟩_G (mean over Delaunay edges)")
     a.legend(fontsize=7, loc="lower right")
-    return finish([a], own, ax, layout=False)
+    return finish([a], ax, layout=False)
 
 
 @figure("fig07_gxi")
@@ -228,7 +226,7 @@ def gxi(t: Tables, ax=None):
     g = _nearest_run(t["gxi"], REPORT_GXI_DELTA_PHI)
     if g.empty:
         return None
-    (a,), own = panels(ax, 1, (6, 4))
+    (a,) = panels(ax, 1, (6, 4))
     a.step(g["xi_lo"], g["g"], where="post", lw=0.8)
     a.set(
         xlabel="ξ = r_ij / (r_i + r_j)",
@@ -236,14 +234,14 @@ def gxi(t: Tables, ax=None):
         yscale="log",
         title=f"ρ = {g['rho'].iloc[0]:g}, Δφ = {g['delta_phi'].iloc[0]:.3g}",
     )
-    return finish([a], own, ax, layout=False)
+    return finish([a], ax, layout=False)
 
 
 @figure("fig08_gxi_jump")
 def gxi_jump(t: Tables, ax=None):
     if t["gxi"].empty:
         return None
-    axes, own = panels(ax, 2, (9, 3.5))
+    axes = panels(ax, 2, (9, 3.5))
     for a, dphi in zip(axes, REPORT_JUMP_DELTA_PHI, strict=True):
         g = _nearest_run(t["gxi"], dphi)
         near = g[(g["xi_lo"] > 0.9) & (g["xi_hi"] < 1.1)]
@@ -254,7 +252,7 @@ def gxi_jump(t: Tables, ax=None):
             ylabel="g(ξ)",
             title=f"ρ = {g['rho'].iloc[0]:g}, Δφ = {g['delta_phi'].iloc[0]:.3g}",
         )
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 @figure("fig09_g_plus")
@@ -263,7 +261,7 @@ def g_plus(t: Tables, ax=None):
     if runs.empty or "g_plus_r0.25" not in runs:
         return None
     colors = value_colors(runs["rho"])
-    axes, own = panels(ax, 2, (10, 4))
+    axes = panels(ax, 2, (10, 4))
     ok = runs[runs["g_plus_resolved"] == 1]
     for rho, g in ok.groupby("rho"):
         axes[0].loglog(
@@ -280,7 +278,7 @@ def g_plus(t: Tables, ax=None):
         axes[1].loglog(runs["delta_phi"], runs[col], style, ms=3, label=col)
     axes[1].set(xlabel="Δφ", ylabel="g_+", title="bin-width dependence (all ρ)")
     axes[1].legend(fontsize=7)
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 def _force_curves(t: Tables):
@@ -288,7 +286,7 @@ def _force_curves(t: Tables):
     if pdf.empty:
         return None, None, None
     ff = t.fits.force_fit
-    rho = nearest_force_fit(ff, forcefit.REPORT_RHO)
+    rho = t.fits.nearest_force_fit()
     rhos = pdf["rho"].unique()
     show_rho = float(rho) if rho else rhos[np.argmin(np.abs(rhos - forcefit.REPORT_RHO))]
     return pdf[np.isclose(pdf["rho"], show_rho)], (ff[rho] if rho else None), show_rho
@@ -299,7 +297,7 @@ def force_pdf(t: Tables, ax=None):
     pdf, ff, rho = _force_curves(t)
     if pdf is None:
         return None
-    axes, own = panels(ax, 2, (10, 4))
+    axes = panels(ax, 2, (10, 4))
     for _, g in pdf[pdf["kind"] == "f"].sort_values("delta_phi").groupby("run_id", sort=False):
         axes[0].plot(
             0.5 * (g["lo"] + g["hi"]),
@@ -312,7 +310,7 @@ def force_pdf(t: Tables, ax=None):
     axes[0].legend(fontsize=6)
     _scaled_panel(axes[1], pdf, ff, np.linspace(0, 5, 200), lambda x: x, "f*")
     axes[1].set(ylabel="P(f*)")
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 def _scaled_panel(ax, pdf, ff, f_star, xmap, xlabel, log=False):
@@ -345,12 +343,12 @@ def force_log(t: Tables, ax=None):
     pdf, ff, rho = _force_curves(t)
     if pdf is None:
         return None
-    axes, own = panels(ax, 2, (10, 4))
+    axes = panels(ax, 2, (10, 4))
     f_star = np.linspace(1e-3, 5, 200)
     _scaled_panel(axes[0], pdf, ff, f_star, lambda x: x, "f*", log=True)
     _scaled_panel(axes[1], pdf, ff, f_star, lambda x: x**2, "f*²", log=True)
     axes[0].set(ylabel=f"P(f*), ρ = {rho:g}")
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 @figure("fig12_force_params")
@@ -359,7 +357,7 @@ def force_params(t: Tables, ax=None):
     if not ff:
         return None
     rho = sorted(ff)
-    axes, own = panels(ax, 2, (10, 4))
+    axes = panels(ax, 2, (10, 4))
     for k in forcefit.PARAMS:
         a = axes[1] if k == "a2" else axes[0]
         v = [getattr(ff[r], k).value for r in rho]
@@ -370,7 +368,7 @@ def force_params(t: Tables, ax=None):
     for a in axes:
         a.set(xlabel="ρ")
         a.legend(fontsize=7, title=f"★ report, ρ = {forcefit.REPORT_RHO:g}", title_fontsize=7)
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 @figure("fig16_force_coefficients")
@@ -380,7 +378,7 @@ def force_coefficients(t: Tables, ax=None):
     if c.empty or not isinstance(fc, ForceCoefficients):
         return None
     colors = value_colors(c["rho"])
-    axes, own = panels(ax, 4, (14, 3.5))
+    axes = panels(ax, 4, (14, 3.5))
     for a, (col, (ename, aname, _)) in zip(axes, forcefit.COEFFICIENT_LAWS.items(), strict=True):
         e = fc.exponents.get(ename)
         for rho, g in c.groupby("rho"):
@@ -399,7 +397,7 @@ def force_coefficients(t: Tables, ax=None):
             title=f"{col}: {e.value:.2f} ± {e.stderr:.2f} (report {want:.2f})" if e else col,
         )
     axes[0].legend(fontsize=7)
-    return finish(axes, own, ax)
+    return finish(axes, ax)
 
 
 @figure("decades_collapse")
@@ -408,10 +406,10 @@ def collapse(t: Tables, ax=None):
     table = t["collapse"]
     if table.empty:
         return None
-    (a,), own = panels(ax, 1, (5.5, 4.2))
+    (a,) = panels(ax, 1, (5.5, 4.2))
     fits = t.fits.collapse
     collapse_panel(a, table, fits.all if fits else None)
-    return finish([a], own, ax)
+    return finish([a], ax)
 
 
 def collapse_panel(ax, table: pd.DataFrame, fit_all: Branches | None) -> None:

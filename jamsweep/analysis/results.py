@@ -274,6 +274,11 @@ class Fits(StrictModel):
     def quasistatic(self) -> bool:
         return self.phi_c_method.startswith("quasistatic")
 
+    def nearest_force_fit(self, rho: float = REPORT_RHO) -> str | None:
+        """The rho key of the fitted P(f*) nearest to rho (None if none was fitted)."""
+        keys = [k for k, d in self.force_fit.items() if isinstance(d, ForceFit)]
+        return min(keys, key=lambda k: abs(float(k) - rho)) if keys else None
+
 
 class FitsError(ValueError):
     """A fits.json that the models do not accept: the message names the file and the fields.

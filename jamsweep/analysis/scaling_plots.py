@@ -60,15 +60,15 @@ def scalings(t, ax=None):
         runs = runs.assign(delta_z_iso=fit.isostatic_excess(runs))
     window = fit.scaling_window(runs)
     colors = value_colors(runs["rho"])
-    axes, own = panels(ax, len(PANELS) + 1, (13, 7.5), ncols=3)
+    axes = panels(ax, len(PANELS) + 1, (13, 7.5), ncols=3)
     for a, obs in zip(axes, PANELS, strict=False):
         _law_panel(a, runs[runs[obs] > 0], window, obs, t.fits, colors)
     axes[0].legend(fontsize=7)
     _local_panel(axes[-1], t.fits)
-    if own:  # a figure title: only on a figure of its own
+    if ax is None:  # a figure title: only on a figure of its own
         axes[0].figure.suptitle(
             f"filled: the fit window (0 < Δφ ≤ {fit.MAX_DELTA_PHI:g}, p N²/k_n > "
             f"{fit.MIN_PN2:g}); shaded: decades in the finite-size regime",
             fontsize=9,
         )
-    return finish(axes, own, ax)
+    return finish(axes, ax)

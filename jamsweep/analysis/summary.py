@@ -77,7 +77,7 @@ def force_rows(fits: Fits) -> list[list[str]]:
             report = f"{forcefit.REPORT_FORCE_FIT[k]}" if rho == f"{forcefit.REPORT_RHO:g}" else "—"
             p = getattr(d, k)
             rows.append([f"{k} (Eq. 15), ρ = {rho}", _pm(p.value, p.stderr), report])
-    near = nearest_force_fit(ff, forcefit.REPORT_RHO)
+    near = fits.nearest_force_fit()
     if near is not None:
         for f_star, c in ff[near].curve.items():
             rows.append([f"P(f* = {f_star}) from the fit, ρ = {near}", _pm(c.ours), _pm(c.report)])
@@ -108,12 +108,6 @@ def force_rows(fits: Fits) -> list[list[str]]:
             [f"b0 (Eq. 19: = a0), ρ = {rho}", _pm(d.mean, d.stderr), f"a0 = {_pm(d.pooled_a0)}"]
         )
     return rows
-
-
-def nearest_force_fit(force_fit: dict, rho: float) -> str | None:
-    """The rho key of the fitted P(f*) nearest to rho (None if none was fitted)."""
-    keys = [k for k, d in force_fit.items() if isinstance(d, ForceFit)]
-    return min(keys, key=lambda k: abs(float(k) - rho)) if keys else None
 
 
 def amplitude_rows(fits: Fits) -> tuple[list[str], list[list[str]]]:
