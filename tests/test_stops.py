@@ -1,142 +1,115 @@
-"""Every stop honoured everywhere: a real `jamsweep run` of each task type (independent runs,
-shared growth paths, quasistatic chains), with one worker and with two, is stopped mid-work by
-SIGTERM to its process group (what SLURM does at a time limit), by SIGTERM to the parent alone
-(`kill PID`, `timeout`), or by --max-wall; a quasistatic campaign also by SIGINT (Ctrl-C in a
-terminal) and SIGUSR1 to its group. It must exit 0 with its
-summary and no traceback, keep what it made, and a re-run must finish the campaign with run
-files bitwise those of an uninterrupted campaign (volatile provenance excepted)."""
+"""Every stop honoured at every moment: a sample of the fault sweep (tests/stress/, `make
+stress`), each signal sent at a moment chosen by what the campaign is doing, never by a sleep, so
+that it holds on a loaded machine. A real `jamsweep run` of each task type (independent runs,
+shared growth paths, quasistatic chains) is stopped by SIGTERM to its process group (what SLURM
+does at a time limit), to the command alone (`kill PID`, `timeout`), by SIGINT (Ctrl-C) and
+SIGUSR1 (SLURM's --signal warning), before its workers exist, while they start and while they
+work, or by --max-wall. It must exit 0 with its summary and no traceback, keep what it made, and
+a re-run must finish the campaign with run files bitwise those of an uninterrupted campaign
+(volatile provenance excepted). A worker killed by SIGKILL fails the command cleanly."""
 
 from __future__ import annotations
 
 import os
 import signal
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
 import yaml
+from stop_trials import (
+    CAMPAIGNS,
+    RUNS,
+    STOPPED,
+    busy,
+    children,
+    kill_a_worker,
+    numbers,
+    reference,
+    rerun_completes_bitwise,
+    start,
+    stop_trial,
+    wait_for,
+    write_config,
+)
 
-from jamsweep.campaign.store import stored_numbers
-
-# two tasks of each type, each long enough (seconds) to be stopped in the middle
-CAMPAIGNS = {
-    "single": {
-        "system": {"n_particles": 256},
-        "grid": {"phi": [0.86], "seeds": [1, 2]},
-        "relax": {"method": "damped", "max_time": 30.0, "ke_threshold": 1e-30},
-    },
-    "path": {
-        "protocol": "shared-growth",
-        "system": {"n_particles": 512},
-        "grid": {"phi": [0.84, 0.86], "seeds": [1, 2]},
-        "relax": {"method": "hybrid", "damped_time": 2.0},
-    },
-    "chain": {
-        "protocol": "quasistatic",
-        "system": {"n_particles": 128},
-        "grid": {"seeds": [1, 2], "delta_phi": [1e-4, 1e-2]},
-    },
-}
-
-RUNS = {"single": 2, "path": 4, "chain": 4}
-
-
-def write_config(directory: Path, kind: str) -> Path:
-    cfg = {"name": f"stop-{kind}", "output": str(directory / "out"), **CAMPAIGNS[kind]}
-    path = directory / f"{kind}.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    return path
-
-
-def command(cfg: Path, jobs: int, *extra: str) -> list[str]:
-    args = ["run", str(cfg), "-j", str(jobs), "--checkpoint-every", "0.2s", *extra]
-    return [sys.executable, "-m", "jamsweep.cli", *args]
-
-
-def numbers(out: Path) -> dict[str, dict[str, str]]:
-    return {p.name: stored_numbers(p) for p in sorted((out / "runs").glob("*.h5"))}
+from jamsweep.campaign.stop import LOOK_EVERY, StopWatch
+from jamsweep.cli.pool import exit_signals
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+def stored(tmp_path_factory):
     """Each campaign run once without a stop: its files' stored numbers, by kind."""
-    out = {}
-    for kind in CAMPAIGNS:
-        directory = tmp_path_factory.mktemp(f"ref-{kind}")
-        res = subprocess.run(command(write_config(directory, kind), 2), capture_output=True)
-        assert res.returncode == 0, res.stderr
-        out[kind] = numbers(directory / "out")
-        assert len(out[kind]) == RUNS[kind]
-    return out
+    return {k: reference(tmp_path_factory.mktemp(f"ref-{k}"), k)[0] for k in CAMPAIGNS}
 
 
-def busy(out: Path, kind: str, jobs: int) -> bool:
-    """Each worker is inside a task: a run's restart point (independent), a path's restart
-    point (shared growth) or a state's lock (a chain finding its origin) per worker."""
-    pattern = {"single": "checkpoints/*.npz", "path": "checkpoints/path-*.npz"}.get(kind)
-    found = list(out.glob(pattern)) if pattern else list(out.glob("locks/*.lock"))
-    return len(found) >= jobs
+def when_busy(kind: str, jobs: int):
+    return lambda proc, out: wait_for(proc, lambda: busy(out, kind, jobs), "busy")
 
 
 @pytest.mark.parametrize("kind", list(CAMPAIGNS))
-@pytest.mark.parametrize(
-    "jobs, to", [(1, "group"), (1, "parent"), (2, "group"), (2, "parent"), (2, "max-wall")]
-)
-def test_a_stop_ends_every_task_type_cleanly_and_a_rerun_resumes_bitwise(
-    tmp_path, reference, kind, jobs, to
-):
-    stop_and_resume(tmp_path, reference, kind, jobs, to, signal.SIGTERM)
-
-
-@pytest.mark.parametrize("jobs, sig", [(1, signal.SIGINT), (2, signal.SIGINT), (2, signal.SIGUSR1)])
-def test_ctrl_c_and_sigusr1_stop_a_quasistatic_campaign_as_sigterm_does(
-    tmp_path, reference, jobs, sig
-):
-    """SIGINT (Ctrl-C in a terminal) and SIGUSR1 (SLURM's --signal warning) to the group of a
-    quasistatic campaign: the case whose workers used to die of the signal."""
-    stop_and_resume(tmp_path, reference, "chain", jobs, "group", sig)
-
-
-def stop_and_resume(tmp_path, reference, kind, jobs, to, sig):
-    cfg = write_config(tmp_path, kind)
-    out = tmp_path / "out"
-    extra = ("--max-wall", "2s") if to == "max-wall" else ()
-    proc = subprocess.Popen(
-        command(cfg, jobs, *extra),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # its own process group, as a SLURM job step
+def test_a_group_sigterm_while_the_workers_work_stops_every_task_type(tmp_path, stored, kind):
+    assert (
+        stop_trial(tmp_path, kind, 2, signal.SIGTERM, stored[kind], when_busy(kind, 2)) == STOPPED
     )
-    if to != "max-wall":
-        t0 = time.monotonic()
-        while not busy(out, kind, jobs):
-            assert proc.poll() is None, proc.stdout.read()
-            assert time.monotonic() - t0 < 120, "the campaign never got busy"
-            time.sleep(0.02)
-        time.sleep(0.3 if kind == "chain" else 0.0)  # into the origin's bisection
-        (os.killpg if to == "group" else os.kill)(proc.pid, sig)
-    text = proc.communicate(timeout=180)[0]
+
+
+def test_a_group_sigterm_while_the_workers_start_is_a_stop_not_a_crash(tmp_path, stored):
+    """The workers exist but none has a task yet (importing, loading the kernels): they used to
+    die of the signal, and the command with a TerminatedWorkerError."""
+
+    def starting(proc, out):
+        wait_for(proc, lambda: children(proc.pid), "workers started")
+
+    assert stop_trial(tmp_path, "chain", 2, signal.SIGTERM, stored["chain"], starting) == STOPPED
+
+
+def test_a_stop_before_the_workers_exist_starts_nothing(tmp_path, stored):
+    """Once the config is parsed (campaign.yaml written) and before any worker: exit 0, every
+    run 'not started'."""
+
+    def parsed(proc, out):
+        wait_for(proc, lambda: (out / "campaign.yaml").exists(), "parsed")
+
+    assert stop_trial(tmp_path, "single", 2, signal.SIGTERM, stored["single"], parsed) == STOPPED
+
+
+def test_sigterm_to_the_command_alone_reaches_its_workers(tmp_path, stored):
+    """`kill PID` or `timeout`: the workers, deaf to signals, hear of it through the stop file."""
+    when = when_busy("path", 2)
+    assert (
+        stop_trial(tmp_path, "path", 2, signal.SIGTERM, stored["path"], when, "parent") == STOPPED
+    )
+
+
+@pytest.mark.parametrize("jobs, sig", [(1, signal.SIGINT), (2, signal.SIGUSR1)])
+def test_ctrl_c_and_sigusr1_stop_a_quasistatic_campaign_as_sigterm_does(
+    tmp_path, stored, jobs, sig
+):
+    assert (
+        stop_trial(tmp_path, "chain", jobs, sig, stored["chain"], when_busy("chain", jobs))
+        == STOPPED
+    )
+
+
+def test_the_wall_time_budget_checkpoints_and_exits_0(tmp_path, stored):
+    cfg, out = write_config(tmp_path, "path"), tmp_path / "out"
+    proc = start(cfg, 2, "--max-wall", "2s")
+    text = proc.communicate(timeout=600)[0]
     assert proc.returncode == 0 and "Traceback" not in text, text
-    if to != "max-wall":
-        assert f"{sig.name}: checkpointing the running runs" in text, text
-    assert "run the same command again to continue" in text, text  # stopped mid-work
-    stored = numbers(out)
-    assert len(stored) < RUNS[kind]
-    for name, contents in stored.items():  # what was stored before the stop is final
-        assert contents == reference[kind][name], name
-    res = subprocess.run(command(cfg, jobs), capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stdout + res.stderr
-    assert numbers(out) == reference[kind]
-    assert not list(out.glob("checkpoints/*.npz"))  # nothing left to resume
+    assert "run the same command again to continue" in text, text
+    assert len(numbers(out)) < RUNS["path"]
+    rerun_completes_bitwise(cfg, 2, out, stored["path"])
+
+
+def test_sigkill_of_a_worker_fails_the_command_cleanly_and_a_rerun_resumes(tmp_path, stored):
+    text = kill_a_worker(tmp_path, "chain", stored["chain"])
+    assert "error" in text and "the next invocation resumes it" in text, text
 
 
 def test_a_worker_idle_between_tasks_survives_the_group_signal(tmp_path):
     """Two tasks, one short (a gas at phi = 0.5 stops early as unjammed), one long, -j 2: once
-    the short one is written its worker is idle; SIGTERM to the process group must not kill it
-    (it keeps the stop handler between tasks), so the command still exits 0 with its summary."""
+    the short one is written its worker is idle; SIGTERM to the process group must not kill it,
+    so the command still exits 0 with its summary."""
     cfg = tmp_path / "uneven.yaml"
     cfg.write_text(
         yaml.safe_dump(
@@ -150,21 +123,14 @@ def test_a_worker_idle_between_tasks_survives_the_group_signal(tmp_path):
         )
     )
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        command(cfg, 2),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
+    proc = start(cfg, 2)
+    wait_for(
+        proc,
+        lambda: list(out.glob("runs/*.h5")) and list(out.glob("checkpoints/*.npz")),
+        "the short run finished",
     )
-    t0 = time.monotonic()
-    while not (list(out.glob("runs/*.h5")) and list(out.glob("checkpoints/*.npz"))):
-        assert proc.poll() is None, proc.stdout.read()
-        assert time.monotonic() - t0 < 120, "the short run never finished"
-        time.sleep(0.02)
-    time.sleep(0.3)  # the short run's worker is idle now
     os.killpg(proc.pid, signal.SIGTERM)
-    text = proc.communicate(timeout=180)[0]
+    text = proc.communicate(timeout=600)[0]
     assert proc.returncode == 0 and "Traceback" not in text, text
     assert "1 complete" in text and "1 checkpointed" in text, text
 
@@ -187,3 +153,29 @@ def test_a_stop_belongs_to_its_invocation(tmp_path):
         assert row.status == "complete"
     finally:
         checkpoint.begin_invocation(None)
+
+
+def test_a_task_sees_its_stop_file_and_nothing_else(tmp_path):
+    """A worker's view of the stop: its invocation's file, looked at every LOOK_EVERY seconds,
+    seen for good once there; another invocation's file is not its stop."""
+    mine, other = tmp_path / "locks" / "a.stop", tmp_path / "locks" / "b.stop"
+    watch = StopWatch(mine)
+    assert not watch()
+    other.parent.mkdir()
+    other.touch()
+    mine_seen = time.monotonic()
+    assert not watch()
+    mine.touch()
+    while not watch():
+        assert time.monotonic() - mine_seen < 10 * LOOK_EVERY + 5
+        time.sleep(LOOK_EVERY / 4)
+    mine.unlink()
+    assert watch()  # a stop, once seen, stays
+
+
+def test_the_signals_that_killed_workers_are_read_from_lokys_error():
+    from joblib.externals.loky.process_executor import TerminatedWorkerError
+
+    err = TerminatedWorkerError("... The exit codes of the workers are {SIGKILL(-9), SIGTERM(-15)}")
+    assert exit_signals(err) == {signal.SIGKILL, signal.SIGTERM}
+    assert exit_signals(TerminatedWorkerError("no codes")) is None

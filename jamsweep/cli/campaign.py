@@ -12,7 +12,7 @@ import typer
 
 from jamsweep.campaign.grid import expand_grid
 from jamsweep.cli.common import PLAN_RATE, ConfigArg, load_or_exit
-from jamsweep.cli.execute import echo_runs, execute_all
+from jamsweep.cli.execute import echo_runs, execute_all, stop_on_signals
 from jamsweep.files import write_text_atomic
 
 
@@ -91,60 +91,63 @@ def run(
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
     cfg = load_or_exit(config)
-    specs = select_shard(expand_grid(cfg), which, typer.echo)
     out = Path(cfg.output)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "runs").mkdir(exist_ok=True)
-        if not os.access(out / "runs", os.W_OK):
-            raise PermissionError(f"not writable: {out / 'runs'}")
-        work = plan_runs(specs, out, force=force, rerun_failed=rerun_failed)
-    except (OSError, StoreError) as err:
-        typer.echo(f"error: output directory {out}: {err}", err=True)
-        raise typer.Exit(2) from None
-    import yaml
+    # from here a stop signal ends the command cleanly, with its summary (before: 143)
+    with stop_on_signals(out) as invocation:
+        specs = select_shard(expand_grid(cfg), which, typer.echo)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "runs").mkdir(exist_ok=True)
+            if not os.access(out / "runs", os.W_OK):
+                raise PermissionError(f"not writable: {out / 'runs'}")
+            work = plan_runs(specs, out, force=force, rerun_failed=rerun_failed)
+        except (OSError, StoreError) as err:
+            typer.echo(f"error: output directory {out}: {err}", err=True)
+            raise typer.Exit(2) from None
+        import yaml
 
-    write_text_atomic(out / CAMPAIGN_FILE, Path(config).read_text())  # tasks may write at once
-    config_yaml = yaml.safe_dump(cfg.resolved(), sort_keys=False)
-    typer.echo(
-        f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
-        f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "
-        f"-> {out / 'runs'}"
-    )
-    for spec, why in work.unreadable:
-        typer.echo(f"  redoing {spec.run_id}: {why}", err=True)
-    if (note := work.version_note()) and not force:
-        typer.echo(f"note: {note}", err=True)
-    if not work.todo:
-        return
-    deadline = None if budget is None else time.time() + budget  # counted from here
-    rows = execute_all(
-        [(spec, config_yaml) for spec in work.todo],
-        out,
-        cfg.name,
-        jobs,
-        every=every,
-        deadline=deadline,
-        force=force,
-        backend=backend,
-        scheduler=scheduler,
-    )
-    rows.sort(key=lambda r: (r.rho, r.seed, r.phi))
-    echo_runs(rows)
-    counts = Counter(r.status for r in rows)
-    shown = list(Status)
-    summary = ", ".join(f"{counts[k]} {k}" for k in shown if counts[k] or k.written)
-    typer.echo(f"{summary} -> {out / 'runs'}")
-    if counts[Status.CHECKPOINTED] or counts[Status.NOT_STARTED]:
-        typer.echo("run the same command again to continue", err=True)
-    for r in rows:
-        if r.status == Status.FAILED:
-            typer.echo(f"  failed {r.run_id}: {r.message.splitlines()[0]}", err=True)
-    for r in rows:
-        if r.status in (Status.WRITE_ERROR, Status.ERROR):
-            typer.echo(f"  {r.status} {r.run_id}: {r.stop_reason} {r.message}", err=True)
-    if counts[Status.WRITE_ERROR] or counts[Status.ERROR]:
-        raise typer.Exit(1)
+        write_text_atomic(out / CAMPAIGN_FILE, Path(config).read_text())  # tasks may write at once
+        config_yaml = yaml.safe_dump(cfg.resolved(), sort_keys=False)
+        typer.echo(
+            f"{cfg.name}: {len(specs)} runs: {len(work.complete)} complete, "
+            f"{len(work.failed)} failed before (not redone), {len(work.todo)} to run "
+            f"-> {out / 'runs'}"
+        )
+        for spec, why in work.unreadable:
+            typer.echo(f"  redoing {spec.run_id}: {why}", err=True)
+        if (note := work.version_note()) and not force:
+            typer.echo(f"note: {note}", err=True)
+        if not work.todo:
+            return
+        deadline = None if budget is None else time.time() + budget  # counted from here
+        rows = execute_all(
+            [(spec, config_yaml) for spec in work.todo],
+            out,
+            cfg.name,
+            jobs,
+            every=every,
+            deadline=deadline,
+            force=force,
+            backend=backend,
+            scheduler=scheduler,
+            invocation=invocation,
+        )
+        rows.sort(key=lambda r: (r.rho, r.seed, r.phi))
+        echo_runs(rows)
+        counts = Counter(r.status for r in rows)
+        shown = list(Status)
+        summary = ", ".join(f"{counts[k]} {k}" for k in shown if counts[k] or k.written)
+        typer.echo(f"{summary} -> {out / 'runs'}")
+        if counts[Status.CHECKPOINTED] or counts[Status.NOT_STARTED]:
+            typer.echo("run the same command again to continue", err=True)
+        for r in rows:
+            if r.status == Status.FAILED:
+                typer.echo(f"  failed {r.run_id}: {r.message.splitlines()[0]}", err=True)
+        for r in rows:
+            if r.status in (Status.WRITE_ERROR, Status.ERROR):
+                typer.echo(f"  {r.status} {r.run_id}: {r.stop_reason} {r.message}", err=True)
+        if counts[Status.WRITE_ERROR] or counts[Status.ERROR]:
+            raise typer.Exit(1)
 
 
 def status(directory: Annotated[Path, typer.Argument(help="campaign output directory")]) -> None:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import typer
@@ -29,20 +31,6 @@ def warm_numba_cache() -> None:
     run_scene(expand_grid(tiny)[0])
 
 
-def loky_workers() -> list[int]:
-    """Pids of this process's loky worker processes (its children running loky's popen), from
-    /proc; empty where there is none (not Linux, or no workers)."""
-    me, pids = os.getpid(), []
-    for d in Path("/proc").glob("[0-9]*"):
-        try:
-            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            if ppid == me and b"popen_loky_posix" in (d / "cmdline").read_bytes():
-                pids.append(int(d.name))
-        except (OSError, ValueError, IndexError):  # gone meanwhile, or not ours to read
-            continue
-    return pids
-
-
 def start_resource_tracker_deaf_to_sigusr1() -> None:
     """Start loky's resource tracker with SIGUSR1 ignored. The tracker is a process of our
     group that ignores SIGINT and SIGTERM but not SIGUSR1 (SLURM's --signal warning), which
@@ -59,43 +47,61 @@ def start_resource_tracker_deaf_to_sigusr1() -> None:
         signal.signal(signal.SIGUSR1, old)
 
 
-@contextlib.contextmanager
-def stop_on_signals():
-    """SIGTERM / SIGINT / SIGUSR1 to this process: let the runs checkpoint at their next chunk
-    end, start no new ones, and print the summary. A second SIGINT aborts at once. The signal
-    is passed on to the loky workers: SLURM and Ctrl-C signal the whole process group, but
-    `kill PID` and `timeout` signal only this process."""
-    import signal
+@dataclass(frozen=True)
+class Invocation:
+    """One command: its id (a stop holds for its own tasks only) and the file that tells its
+    tasks to stop (campaign.stop)."""
 
-    from jamsweep.sim.checkpoint import STOP, STOP_SIGNALS
+    id: str
+    stop_file: Path
+
+
+@contextlib.contextmanager
+def stop_on_signals(directory: Path) -> Iterator[Invocation]:
+    """From here to the end of the command, SIGTERM / SIGINT / SIGUSR1 to this process or to
+    its group: the running runs checkpoint at their next chunk end, no new ones start, and the
+    summary is printed; a second SIGINT aborts at once. The first signal sets this process's
+    flag and writes the stop file under `directory`, through which the workers (deaf to the
+    signals, cli.pool) hear of it; later ones change nothing."""
+    import signal
+    import uuid
+
+    from jamsweep.campaign.stop import clear_stop, request_stop, stop_file
+    from jamsweep.sim.checkpoint import STOP, STOP_SIGNALS, begin_invocation
+
+    key = uuid.uuid4().hex
+    invocation = Invocation(key, stop_file(directory, key))
+    begin_invocation(invocation.id)  # an earlier command's stop in this process is not ours
 
     def handler(signum, frame):
-        if STOP["requested"] and signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        if not STOP["requested"]:
-            for pid in loky_workers():  # a second copy is harmless (catch_stop_signals)
-                with contextlib.suppress(ProcessLookupError):
-                    os.kill(pid, signum)
+        if STOP["requested"]:
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            return
         STOP["requested"] = True
+        problem = request_stop(invocation.stop_file)
         typer.echo(
             f"\n{signal.Signals(signum).name}: checkpointing the running runs, "
-            "starting no new ones (Ctrl-C again to abort)",
+            "starting no new ones (Ctrl-C again to abort)"
+            + (f"\nwarning: {problem}: workers will not hear of the stop" if problem else ""),
             err=True,
         )
 
     handler.sets_stop_flag = True  # tasks run in this process (-j 1) keep it (catch_stop_signals)
     old = {sig: signal.signal(sig, handler) for sig in STOP_SIGNALS}
     try:
-        yield
+        yield invocation
     finally:
         for sig, h in old.items():
             signal.signal(sig, h)
+        clear_stop(invocation.stop_file)
 
 
 @contextlib.contextmanager
 def parallel_backend(name: str, scheduler: str | None):
     """joblib's own process pool, or its dask backend on an existing dask.distributed cluster
-    (pip install 'jamsweep[dask]'). Yields the n_jobs to use with dask (None for loky)."""
+    (pip install 'jamsweep[dask]'): connected here, used by cli.pool. Yields the n_jobs to use
+    with dask (None for loky)."""
     if name == "loky":
         yield None
         return
@@ -106,14 +112,12 @@ def parallel_backend(name: str, scheduler: str | None):
             "error: --backend dask needs dask.distributed: pip install 'jamsweep[dask]'", err=True
         )
         raise typer.Exit(2) from None
-    from joblib import parallel_config
-
     try:
         client = Client(scheduler, timeout=30)
     except (OSError, TimeoutError) as err:
         typer.echo(f"error: cannot reach dask scheduler {scheduler}: {err}", err=True)
         raise typer.Exit(2) from None
-    with client, parallel_config(backend="dask"):
+    with client:
         yield -1
 
 
@@ -142,6 +146,7 @@ def execute_all(
     backend: str = "loky",
     scheduler: str | None = None,
     show_bar: bool | None = None,
+    invocation: Invocation | None = None,
 ) -> list:
     """Run (spec, config_yaml) pairs into out/runs in parallel, task by task (campaign.task: a
     shared growth path or a quasistatic chain is one task); see execute_tasks."""
@@ -150,7 +155,9 @@ def execute_all(
     texts = {spec.run_id: text for spec, text in todo}
     work = make_tasks([spec for spec, _ in todo])
     options = dict(checkpoint_every=every, deadline=deadline, force=force)
-    return execute_tasks(work, out, label, jobs, options, texts, backend, scheduler, show_bar)
+    return execute_tasks(
+        work, out, label, jobs, options, texts, backend, scheduler, show_bar, invocation
+    )
 
 
 def execute_tasks(
@@ -163,14 +170,14 @@ def execute_tasks(
     backend: str = "loky",
     scheduler: str | None = None,
     show_bar: bool | None = None,
+    invocation: Invocation | None = None,
 ) -> list:
     """Execute campaign.task Tasks in parallel, longest first, with a progress bar that advances
     per run, also inside a task (or one line per run when stderr is not a terminal: `show_bar`
-    None); `options`: campaign.task.Options fields, `texts`: the config stored per run id.
-    Returns one campaign.task.RunRow per run."""
-    import uuid
-
-    from joblib import Parallel, delayed
+    None); `options`: campaign.task.Options fields, `texts`: the config stored per run id;
+    `invocation`: the command's, when it already listens for stops (stop_on_signals), else
+    one of its own. Returns one campaign.task.RunRow per run: a stop at any moment, here or in
+    a worker, leaves 'checkpointed' and 'not started' rows, never an exception (cli.pool)."""
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -180,17 +187,19 @@ def execute_tasks(
     )
 
     from jamsweep.campaign.task import Options
-    from jamsweep.sim.checkpoint import begin_invocation
+    from jamsweep.cli.pool import task_rows
+    from jamsweep.sim.checkpoint import stop_requested
 
+    stack = contextlib.ExitStack()
+    invocation = invocation or stack.enter_context(stop_on_signals(out))
     texts = texts or {}
-    invocation = uuid.uuid4().hex
-    begin_invocation(invocation)  # an earlier command's stop in this process is not ours
     work = sorted(work, key=lambda t: -t.cost())  # long first
     total = sum(len(t.specs) for t in work)
     n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
-    warm_numba_cache()
-    if n_jobs > 1 and backend == "loky":
+    if not stop_requested():  # a stop while it compiles: nothing starts (cli.pool)
+        warm_numba_cache()
+    if n_jobs > 1 and backend == "loky" and not stop_requested():
         start_resource_tracker_deaf_to_sigusr1()
     rows: list = []
     columns = (
@@ -204,7 +213,7 @@ def execute_tasks(
     # runs of multi-run tasks (shared paths, chains) end long before their task returns
     inside = {i for t in work if len(t.specs) > 1 and t.kind != "mechanics" for i in t.run_ids}
     with (
-        stop_on_signals(),
+        stack,
         parallel_backend(backend, scheduler) as dask_jobs,
         Progress(*columns, disable=not show_bar, transient=False) as bar,
     ):
@@ -222,23 +231,21 @@ def execute_tasks(
         # a shared path's task can take hours: its worker logs each run as it ends (loky workers
         # share our stderr; dask workers log elsewhere, so then we log them after the task)
         in_worker = lines and backend == "loky"
-        results = Parallel(n_jobs=dask_jobs or n_jobs, return_as="generator_unordered")(
-            delayed(t.execute)(
-                out,
-                Options(
-                    config_yaml={i: texts.get(i, "") for i in t.run_ids},
-                    echo=in_worker and len(t.specs) > 1,
-                    invocation=invocation,
-                    parent_pid=os.getpid(),
-                    **options,
-                ),
+        here = dict(invocation=invocation.id, parent_pid=os.getpid())
+
+        def options_of(t) -> Options:
+            return Options(
+                config_yaml={i: texts.get(i, "") for i in t.run_ids},
+                echo=in_worker and len(t.specs) > 1,
+                stop_file=invocation.stop_file,
+                **here,
+                **options,
             )
-            for t in work
-        )
+
         with watching or contextlib.nullcontext():
-            for task_rows in results:
-                logged = in_worker and len(task_rows) > 1
-                for row in task_rows:
+            for rows_of_task in task_rows(work, out, options_of, dask_jobs or n_jobs, backend):
+                logged = in_worker and len(rows_of_task) > 1
+                for row in rows_of_task:
                     rows.append(row)
                     tally.count(row.run_id, row.status == "failed", "row")
                     if lines and not logged:

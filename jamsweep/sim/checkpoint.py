@@ -1,11 +1,12 @@
 """Restart points of a running scene: DIR/checkpoints/<run_id>.npz.
 
 A checkpoint is written between chunks (protocol.Scene._report), at a wall-time interval and when a
-signal (SIGTERM, SIGINT, SIGUSR1: what SLURM sends before a wall-time kill) or the invocation's
-wall-time budget asks the run to stop. It holds every array and counter the trajectory depends
-on; the Verlet list is rebuilt from the stored build positions (neighbors.build_list gives the
-same list bit for bit), so a resumed run ends in exactly the state of an uninterrupted one
-(tests/test_checkpoint.py kills a real `jamsweep run` with SIGKILL to check it).
+signal (SIGTERM, SIGINT, SIGUSR1: what SLURM sends before a wall-time kill; campaign.stop says how
+it reaches a run in a worker) or the invocation's wall-time budget asks the run to stop. It holds
+every array and counter the trajectory depends on; the Verlet list is rebuilt from the stored
+build positions (neighbors.build_list gives the same list bit for bit), so a resumed run ends in
+exactly the state of an uninterrupted one (tests/test_checkpoint.py kills a real `jamsweep run`
+with SIGKILL to check it).
 
 Written to a temporary name and renamed, so a checkpoint on disk is always whole; removed when the
 run's result file is written.
@@ -17,7 +18,7 @@ import json
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -67,13 +68,18 @@ def catch_stop_signals(keep: bool = False) -> Iterator[None]:
     raise KeyboardInterrupt between tasks. Outside the main thread (a threading
     back-end) no handler can be set: the body runs without. Where a handler that sets the flag
     is installed already (the command line's, when a task runs in its process: -j 1), it stays,
-    so the stop is announced and a second Ctrl-C still aborts."""
+    so the stop is announced and a second Ctrl-C still aborts. Where the signals are ignored
+    (a worker of the command's pool, campaign.stop: its stop comes through the stop file) they
+    stay ignored."""
 
     def handler(signum, frame):
         STOP["requested"] = True
 
     handler.sets_stop_flag = True
-    ours = all(getattr(signal.getsignal(s), "sets_stop_flag", False) for s in STOP_SIGNALS)
+    ours = all(
+        getattr(h, "sets_stop_flag", False) or h == signal.SIG_IGN
+        for h in map(signal.getsignal, STOP_SIGNALS)
+    )
     try:
         old = {} if ours else {s: signal.signal(s, handler) for s in STOP_SIGNALS}
     except ValueError:  # not the main thread
@@ -98,10 +104,17 @@ def path_checkpoint_path(directory: Path, path_id: str) -> Path:
 class Checkpointer:
     """Decides when a scene writes its restart point, writes it, and resumes from it."""
 
-    def __init__(self, path: Path, every: float = 600.0, deadline: float | None = None):
+    def __init__(
+        self,
+        path: Path,
+        every: float = 600.0,
+        deadline: float | None = None,
+        stop: Callable[[], bool] = stop_requested,
+    ):
         self.path = Path(path)
         self.every = every
         self.deadline = deadline  # time.time() value at which to checkpoint and stop
+        self.stop = stop  # the invocation is told to stop (campaign.stop.StopWatch)
         self.last = time.monotonic()
         self.stop_requested = False
         self.written = 0
@@ -111,7 +124,7 @@ class Checkpointer:
         now = time.monotonic()
         stop = (
             self.stop_requested
-            or STOP["requested"]  # set by catch_stop_signals
+            or self.stop()
             or (self.deadline is not None and time.time() >= self.deadline)
         )
         saved = False

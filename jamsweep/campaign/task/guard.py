@@ -17,10 +17,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from jamsweep.campaign.lock import run_lock
+from jamsweep.campaign.stop import StopWatch
 from jamsweep.campaign.store import StoreError, read_info, run_path, write_run
 from jamsweep.campaign.task.rows import STOPPED, RunRow, Status
 from jamsweep.files import remove_stale_temporaries
-from jamsweep.sim.checkpoint import Checkpointer, stop_requested
+from jamsweep.sim.checkpoint import Checkpointer
 from jamsweep.sim.errors import Interrupted
 from jamsweep.sim.spec import RunSpec
 
@@ -29,8 +30,9 @@ from jamsweep.sim.spec import RunSpec
 class Options:
     """How an invocation executes its tasks. `config_yaml`: the resolved config stored in each
     run file, or a map from run id to it; `deadline`: a time.time() value (--max-wall);
-    `echo`: a log line on stderr as each run of a multi-run task ends; `invocation` and
-    `parent_pid`: set by the command line (sim.checkpoint.begin_invocation, catch_stop_signals)."""
+    `echo`: a log line on stderr as each run of a multi-run task ends; `invocation`,
+    `parent_pid` and `stop_file`: set by the command line (campaign.stop: how its stop reaches
+    the task)."""
 
     config_yaml: str | dict[str, str] = ""
     checkpoint_every: float = 600.0
@@ -39,14 +41,11 @@ class Options:
     echo: bool = False
     invocation: str | None = None  # the command's id: a stop holds for its tasks only
     parent_pid: int | None = None  # the command's process: tasks elsewhere are in its workers
+    stop_file: Path | None = None  # written when the command is told to stop (campaign.stop)
 
     def text(self, spec: RunSpec) -> str:
         c = self.config_yaml
         return c if isinstance(c, str) else c[spec.run_id]
-
-    def stopping(self) -> bool:
-        """A stop signal arrived, or the wall-time budget is used up."""
-        return stop_requested() or (self.deadline is not None and time.time() >= self.deadline)
 
 
 class NotReady(Exception):
@@ -73,13 +72,17 @@ class Product:
     def path(self, directory: Path, run_id: str) -> Path:
         return run_path(directory, run_id)
 
-    def done(self, directory: Path, run_id: str) -> bool:
-        """A complete file exists (written meanwhile by another process)."""
+    def stored(self, directory: Path, run_id: str) -> Status | None:
+        """What the run's whole file says it is (complete or failed); None without one."""
         path = self.path(directory, run_id)
         try:
-            return path.exists() and read_info(path).status == Status.COMPLETE
+            return Status(read_info(path).status) if path.exists() else None
         except StoreError:
-            return False
+            return None
+
+    def done(self, directory: Path, run_id: str) -> bool:
+        """A complete file exists (written meanwhile by another process)."""
+        return self.stored(directory, run_id) == Status.COMPLETE
 
     def store(self, directory: Path, spec: RunSpec, made: Made, options: Options) -> RunRow:
         """Measure a complete run's observables (a failure keeps the run, with a note) and write
@@ -118,10 +121,16 @@ class Guard:
         self.directory = Path(directory)
         self.options = options
         self.product = product
+        self.stop_seen = StopWatch(options.stop_file, options.parent_pid)
+
+    def stopping(self) -> bool:
+        """The invocation is told to stop, or its wall-time budget is used up."""
+        deadline = self.options.deadline
+        return self.stop_seen() or (deadline is not None and time.time() >= deadline)
 
     def stop_check(self) -> None:
         """Raise Interrupted (nothing kept) on a stop: for long work between its steps."""
-        if self.options.stopping():
+        if self.stopping():
             raise Interrupted(
                 "stopped within a chain (its origin or a state): made again on resume", kept=False
             )
@@ -129,14 +138,15 @@ class Guard:
     def checkpointer(self, path: Path) -> Checkpointer:
         """A restart point at `path`, its stale temporaries gone (removed first under force)."""
         remove_stale_temporaries(path.parent, path.name)  # left by a killed writer
-        cp = Checkpointer(path, self.options.checkpoint_every, self.options.deadline)
+        options = self.options
+        cp = Checkpointer(path, options.checkpoint_every, options.deadline, self.stop_seen)
         if self.options.force:
             cp.remove()
         return cp
 
     def run(self, spec: RunSpec, make: Callable[[], Made]) -> RunRow:
         """Compute `spec` with `make` and store it; its row. Never raises."""
-        if self.options.stopping():
+        if self.stopping():
             return RunRow.of(spec, Status.NOT_STARTED, STOPPED)
         product, directory = self.product, self.directory
         try:

@@ -28,8 +28,8 @@ class MechanicsFiles(Product):
     def path(self, directory: Path, run_id: str) -> Path:
         return mechanics_path(directory, run_id)
 
-    def done(self, directory: Path, run_id: str) -> bool:
-        return mechanics_done(directory, run_id)
+    def stored(self, directory: Path, run_id: str) -> Status | None:
+        return Status.COMPLETE if mechanics_done(directory, run_id) else None
 
     def store(self, directory: Path, spec: RunSpec, made: Made, options: Options) -> RunRow:
         result = made.result
