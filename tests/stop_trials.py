@@ -6,8 +6,8 @@ a moment (a delay, or a condition on what the campaign is doing), and checks the
 - stopped: exit 0, no traceback, the stop announced, what was stored equal to an uninterrupted
   run (and "run the same command again to continue" when something is left);
 - finished first: the signal came after the last run was stored;
-- before its config was parsed: killed by the signal (SIGINT: Python's KeyboardInterrupt), with
-  nothing written;
+- before its config was parsed: ended by the signal (its status -sig, or typer's 130 for a
+  Ctrl-C), with no traceback and nothing written;
 then runs the same command again, which must complete the campaign bitwise.
 """
 
@@ -133,11 +133,9 @@ def nothing_written(out: Path) -> bool:
 def outcome(proc: subprocess.Popen, text: str, out: Path, sig: int, ref: dict) -> str:
     """Which ending the trial had; fails if it had none of the allowed ones."""
     parsed = " runs: " in text  # the line printed once the config is parsed
-    if not parsed:
-        killed = proc.returncode == -sig or (
-            sig == signal.SIGINT and "KeyboardInterrupt" in text.strip().splitlines()[-1]
-        )
-        assert killed and nothing_written(out), text
+    if not parsed:  # killed by the signal (143 for SIGTERM in a shell), or typer's 130
+        assert proc.returncode in (-sig, 128 + sig) and "Traceback" not in text, text
+        assert nothing_written(out), text
         return UNPARSED
     assert proc.returncode == 0 and "Traceback" not in text, text
     stored = numbers(out)

@@ -1,63 +1,30 @@
-"""The `jamsweep` command line: one module per command group, assembled into one typer app here.
+"""The `jamsweep` command line (its app: cli.commands). `main` is the command's entry point.
 
-Each command parses its options, calls the library (jamsweep.campaign, .analysis, .bench), and
-prints. Help texts are the commands' docstrings with single line breaks joined, so they can be
-wrapped in the source and still flow in a terminal of any width.
+The package itself imports nothing, so that `main` runs before the command's modules load:
+while they load (typer, pydantic, numba: a second or more on a busy node) a SIGINT ends the
+command silently with the signal's status, as SIGTERM and SIGUSR1 do, instead of a
+KeyboardInterrupt traceback from the middle of an import. From the command's start a Ctrl-C is
+typer's (exit 130), and from the parse of its config on, `run` and `mechanics` stop cleanly
+(cli.execute.stop_on_signals).
 """
 
 from __future__ import annotations
 
-import re
-from collections.abc import Callable
-from typing import Annotated
 
-import typer
+def main() -> None:
+    import signal
 
-from jamsweep._version import __version__
-from jamsweep.cli import bench, bisect, campaign, export, mechanics, reduce, submit
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    from jamsweep.cli.commands import app
 
-app = typer.Typer(
-    add_completion=False,
-    no_args_is_help=True,
-    help="Size-ratio x area-fraction campaigns of DEM jamming runs of 2D bidisperse disks.",
-)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    app()
 
 
-def help_text(command: Callable) -> str:
-    """A command's docstring as help: paragraphs kept, line breaks inside them joined."""
-    paragraphs = re.split(r"\n\s*\n", (command.__doc__ or "").strip())
-    return "\n\n".join(" ".join(line.strip() for line in p.splitlines()) for p in paragraphs)
+def __getattr__(name: str):
+    """`from jamsweep.cli import app` (tests, notebooks): the app, loaded on first use."""
+    if name in ("app", "help_text"):
+        from jamsweep.cli import commands
 
-
-def _version(value: bool) -> None:
-    if value:
-        typer.echo(f"jamsweep {__version__}")
-        raise typer.Exit()
-
-
-@app.callback()
-def main(
-    version: Annotated[
-        bool,
-        typer.Option("--version", callback=_version, is_eager=True, help="print the version"),
-    ] = False,
-) -> None:
-    """Plan, run, reduce and benchmark jamming campaigns (see README.md)."""
-
-
-for name, command in (
-    ("plan", campaign.plan),
-    ("run", campaign.run),
-    ("submit", submit.submit),
-    ("status", campaign.status),
-    ("mechanics", mechanics.mechanics),
-    ("reduce", reduce.reduce),
-    ("bisect", bisect.bisect),
-    ("export", export.export),
-):
-    app.command(name, help=help_text(command))(command)
-
-bench_app = typer.Typer(help="Benchmarks that measure jamsweep itself.", no_args_is_help=True)
-for name, command in (("accuracy", bench.bench_accuracy), ("stability", bench.bench_stability)):
-    bench_app.command(name, help=help_text(command))(command)
-app.add_typer(bench_app, name="bench")
+        return getattr(commands, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

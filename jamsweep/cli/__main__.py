@@ -1,5 +1,5 @@
 """`python -m jamsweep.cli`: the same as the `jamsweep` command."""
 
-from jamsweep.cli import app
+from jamsweep.cli import main
 
-app()
+main()

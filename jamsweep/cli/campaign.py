@@ -90,10 +90,10 @@ def run(
     except ValueError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
-    cfg = load_or_exit(config)
-    out = Path(cfg.output)
     # from here a stop signal ends the command cleanly, with its summary (before: 143)
-    with stop_on_signals(out) as invocation:
+    with stop_on_signals() as invocation:
+        cfg = load_or_exit(config)
+        out = Path(cfg.output)
         specs = select_shard(expand_grid(cfg), which, typer.echo)
         try:
             out.mkdir(parents=True, exist_ok=True)

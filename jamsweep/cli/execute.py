@@ -47,30 +47,38 @@ def start_resource_tracker_deaf_to_sigusr1() -> None:
         signal.signal(signal.SIGUSR1, old)
 
 
-@dataclass(frozen=True)
+@dataclass
 class Invocation:
-    """One command: its id (a stop holds for its own tasks only) and the file that tells its
-    tasks to stop (campaign.stop)."""
+    """One command: its id (a stop holds for its own tasks only) and, once it knows its output
+    directory, the file that tells its tasks to stop (campaign.stop)."""
 
     id: str
-    stop_file: Path
+    stop_file: Path | None = None
+
+    def writes_to(self, directory: Path) -> None:
+        """Tasks into `directory` from here on: a stop is told them through its stop file."""
+        from jamsweep.campaign.stop import request_stop, stop_file
+        from jamsweep.sim.checkpoint import stop_requested
+
+        self.stop_file = stop_file(directory, self.id)
+        if stop_requested():  # none is handed out then (cli.pool); said all the same
+            request_stop(self.stop_file)
 
 
 @contextlib.contextmanager
-def stop_on_signals(directory: Path) -> Iterator[Invocation]:
+def stop_on_signals() -> Iterator[Invocation]:
     """From here to the end of the command, SIGTERM / SIGINT / SIGUSR1 to this process or to
     its group: the running runs checkpoint at their next chunk end, no new ones start, and the
     summary is printed; a second SIGINT aborts at once. The first signal sets this process's
-    flag and writes the stop file under `directory`, through which the workers (deaf to the
+    flag and writes the invocation's stop file, through which its workers (deaf to the
     signals, cli.pool) hear of it; later ones change nothing."""
     import signal
     import uuid
 
-    from jamsweep.campaign.stop import clear_stop, request_stop, stop_file
+    from jamsweep.campaign.stop import clear_stop, request_stop
     from jamsweep.sim.checkpoint import STOP, STOP_SIGNALS, begin_invocation
 
-    key = uuid.uuid4().hex
-    invocation = Invocation(key, stop_file(directory, key))
+    invocation = Invocation(uuid.uuid4().hex)
     begin_invocation(invocation.id)  # an earlier command's stop in this process is not ours
 
     def handler(signum, frame):
@@ -79,7 +87,8 @@ def stop_on_signals(directory: Path) -> Iterator[Invocation]:
                 raise KeyboardInterrupt
             return
         STOP["requested"] = True
-        problem = request_stop(invocation.stop_file)
+        path = invocation.stop_file
+        problem = None if path is None else request_stop(path)
         typer.echo(
             f"\n{signal.Signals(signum).name}: checkpointing the running runs, "
             "starting no new ones (Ctrl-C again to abort)"
@@ -94,7 +103,8 @@ def stop_on_signals(directory: Path) -> Iterator[Invocation]:
     finally:
         for sig, h in old.items():
             signal.signal(sig, h)
-        clear_stop(invocation.stop_file)
+        if invocation.stop_file is not None:
+            clear_stop(invocation.stop_file)
 
 
 @contextlib.contextmanager
@@ -191,7 +201,8 @@ def execute_tasks(
     from jamsweep.sim.checkpoint import stop_requested
 
     stack = contextlib.ExitStack()
-    invocation = invocation or stack.enter_context(stop_on_signals(out))
+    invocation = invocation or stack.enter_context(stop_on_signals())
+    invocation.writes_to(out)
     texts = texts or {}
     work = sorted(work, key=lambda t: -t.cost())  # long first
     total = sum(len(t.specs) for t in work)

@@ -49,7 +49,7 @@ def mechanics(
     from jamsweep.campaign.runner import CAMPAIGN_FILE, plan_runs
     from jamsweep.campaign.store import StoreError, read_row, run_path
     from jamsweep.campaign.task import MechanicsTask, Status
-    from jamsweep.cli.execute import execute_tasks
+    from jamsweep.cli.execute import execute_tasks, stop_on_signals
     from jamsweep.cli.parsing import parse_duration, select_shard, which_shard
     from jamsweep.sim.mechanics.modes import DENSE_LIMIT
 
@@ -65,39 +65,45 @@ def mechanics(
     except ValueError as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
-    cfg = load_or_exit(campaign)
-    specs = select_shard(expand_grid(cfg), which, typer.echo)
-    try:
-        complete = plan_runs(specs, directory).complete
-        jammed = [s for s in complete if read_row(run_path(directory, s.run_id)).get("jammed") == 1]
-    except StoreError as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
-    done = [] if force else [s for s in jammed if mechanics_done(directory, s.run_id)]
-    todo = [s for s in jammed if s not in done]
-    typer.echo(
-        f"{cfg.name}: {len(specs)} runs, {len(complete)} complete, {len(jammed)} static "
-        f"(jammed): {len(done)} with mechanics, {len(todo)} to compute -> {directory / 'mechanics'}"
-    )
-    if not todo:
-        return
-    deadline = None if budget is None else time.time() + budget
-    rows = execute_tasks(
-        [MechanicsTask([s], full_spectrum_max_n or DENSE_LIMIT) for s in todo],
-        directory,
-        f"{cfg.name} mechanics",
-        jobs,
-        dict(deadline=deadline, force=force),
-    )
-    counts = Counter(r.status for r in rows)
-    unstable = Counter(r.stop_reason for r in rows if r.status == Status.COMPLETE)
-    typer.echo(", ".join(f"{n} {why}" for why, n in unstable.most_common()) or "none computed")
-    summary = ", ".join(f"{counts[k]} {k}" for k in Status if counts[k])
-    typer.echo(f"{summary} -> {directory / 'mechanics'}")
-    if counts[Status.NOT_STARTED]:
-        typer.echo("run the same command again to continue", err=True)
-    for r in rows:
-        if r.status in (Status.WRITE_ERROR, Status.ERROR):
-            typer.echo(f"  {r.status} {r.run_id}: {r.stop_reason} {r.message}", err=True)
-    if counts[Status.WRITE_ERROR] or counts[Status.ERROR]:
-        raise typer.Exit(1)
+    # from here a stop signal ends the command cleanly, with its summary (before: 143)
+    with stop_on_signals() as invocation:
+        cfg = load_or_exit(campaign)
+        specs = select_shard(expand_grid(cfg), which, typer.echo)
+        try:
+            complete = plan_runs(specs, directory).complete
+            jammed = [
+                s for s in complete if read_row(run_path(directory, s.run_id)).get("jammed") == 1
+            ]
+        except StoreError as err:
+            typer.echo(f"error: {err}", err=True)
+            raise typer.Exit(2) from None
+        done = [] if force else [s for s in jammed if mechanics_done(directory, s.run_id)]
+        todo = [s for s in jammed if s not in done]
+        typer.echo(
+            f"{cfg.name}: {len(specs)} runs, {len(complete)} complete, {len(jammed)} static "
+            f"(jammed): {len(done)} with mechanics, {len(todo)} to compute "
+            f"-> {directory / 'mechanics'}"
+        )
+        if not todo:
+            return
+        deadline = None if budget is None else time.time() + budget
+        rows = execute_tasks(
+            [MechanicsTask([s], full_spectrum_max_n or DENSE_LIMIT) for s in todo],
+            directory,
+            f"{cfg.name} mechanics",
+            jobs,
+            dict(deadline=deadline, force=force),
+            invocation=invocation,
+        )
+        counts = Counter(r.status for r in rows)
+        unstable = Counter(r.stop_reason for r in rows if r.status == Status.COMPLETE)
+        typer.echo(", ".join(f"{n} {why}" for why, n in unstable.most_common()) or "none computed")
+        summary = ", ".join(f"{counts[k]} {k}" for k in Status if counts[k])
+        typer.echo(f"{summary} -> {directory / 'mechanics'}")
+        if counts[Status.NOT_STARTED]:
+            typer.echo("run the same command again to continue", err=True)
+        for r in rows:
+            if r.status in (Status.WRITE_ERROR, Status.ERROR):
+                typer.echo(f"  {r.status} {r.run_id}: {r.stop_reason} {r.message}", err=True)
+        if counts[Status.WRITE_ERROR] or counts[Status.ERROR]:
+            raise typer.Exit(1)
