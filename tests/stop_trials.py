@@ -6,8 +6,9 @@ a moment (a delay, or a condition on what the campaign is doing), and checks the
 - stopped: exit 0, no traceback, the stop announced, what was stored equal to an uninterrupted
   run (and "run the same command again to continue" when something is left);
 - finished first: the signal came after the last run was stored;
-- before its config was parsed: ended by the signal (its status -sig, or typer's 130 for a
-  Ctrl-C), with no traceback and nothing written;
+- while it loads, before its config is parsed: ended by the signal (its status -sig, or
+  typer's 130 for a Ctrl-C; in CPython's own start-up a Ctrl-C is its KeyboardInterrupt), with
+  nothing written;
 then runs the same command again, which must complete the campaign bitwise.
 """
 
@@ -20,6 +21,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import yaml
 
@@ -47,6 +49,13 @@ CAMPAIGNS = {
 RUNS = {"single": 2, "path": 4, "chain": 4}
 
 STOPPED, FINISHED, UNPARSED = "stopped", "finished first", "before its config"
+# a Ctrl-C in the first milliseconds: CPython's own handler, while it starts (site, .pth files)
+PYTHON_STARTING = "KeyboardInterrupt"
+
+
+class Trial(NamedTuple):
+    ending: str
+    text: str  # the command's output
 
 
 def write_config(directory: Path, kind: str) -> Path:
@@ -65,10 +74,10 @@ def numbers(out: Path) -> dict[str, dict[str, str]]:
     return {p.name: stored_numbers(p) for p in sorted((out / "runs").glob("*.h5"))}
 
 
-def reference(directory: Path, kind: str) -> tuple[dict, float]:
+def reference(directory: Path, kind: str, jobs: int = 2) -> tuple[dict, float]:
     """The stored numbers of an uninterrupted campaign of `kind`, and its wall time (s)."""
     t0 = time.monotonic()
-    res = subprocess.run(command(write_config(directory, kind), 2), capture_output=True)
+    res = subprocess.run(command(write_config(directory, kind), jobs), capture_output=True)
     seconds = time.monotonic() - t0
     assert res.returncode == 0, res.stderr
     found = numbers(directory / "out")
@@ -92,10 +101,13 @@ def children(pid: int, marker: bytes = b"popen_loky_posix") -> list[int]:
 
 def busy(out: Path, kind: str, jobs: int) -> bool:
     """Each worker is inside a task: a run's restart point (independent), a path's restart
-    point (shared growth) or a state's lock (a chain finding its origin) per worker."""
+    point (shared growth) per worker, or as many chain states begun (their lock files, which
+    stay) as stored and `jobs` more (chains finding their origins or making a state)."""
     pattern = {"single": "checkpoints/*.npz", "path": "checkpoints/path-*.npz"}.get(kind)
-    found = list(out.glob(pattern)) if pattern else list(out.glob("locks/*.lock"))
-    return len(found) >= jobs
+    if pattern:
+        return len(list(out.glob(pattern))) >= jobs
+    begun = len(list(out.glob("locks/*.lock")))
+    return begun - len(list(out.glob("runs/*.h5"))) >= jobs
 
 
 def wait_for(proc: subprocess.Popen, condition: Callable[[], bool], what: str) -> None:
@@ -134,8 +146,11 @@ def outcome(proc: subprocess.Popen, text: str, out: Path, sig: int, ref: dict) -
     """Which ending the trial had; fails if it had none of the allowed ones."""
     parsed = " runs: " in text  # the line printed once the config is parsed
     if not parsed:  # killed by the signal (143 for SIGTERM in a shell), or typer's 130
-        assert proc.returncode in (-sig, 128 + sig) and "Traceback" not in text, text
         assert nothing_written(out), text
+        if sig == signal.SIGINT and PYTHON_STARTING in text:
+            assert "/jamsweep/" not in text, text  # Python's own start-up, none of our code yet
+            return UNPARSED
+        assert proc.returncode in (-sig, 128 + sig) and "Traceback" not in text, text
         return UNPARSED
     assert proc.returncode == 0 and "Traceback" not in text, text
     stored = numbers(out)
@@ -166,9 +181,9 @@ def stop_trial(
     ref: dict,
     when: float | Callable[[subprocess.Popen, Path], None],
     to: str = "group",
-) -> str:
+) -> Trial:
     """One stop of a `kind` campaign with `jobs` workers, `when` seconds after its start or
-    once `when(proc, out)` returns; the outcome, after its checks and the re-run's."""
+    once `when(proc, out)` returns; its outcome, after its checks and the re-run's."""
     cfg = write_config(directory, kind)
     out = directory / "out"
     proc = start(cfg, jobs)
@@ -180,7 +195,7 @@ def stop_trial(
     text = proc.communicate(timeout=600)[0]
     ending = outcome(proc, text, out, sig, ref)
     rerun_completes_bitwise(cfg, jobs, out, ref)
-    return ending
+    return Trial(ending, text)
 
 
 def kill_a_worker(directory: Path, kind: str, ref: dict) -> str:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import signal
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -48,9 +49,8 @@ def when_busy(kind: str, jobs: int):
 
 @pytest.mark.parametrize("kind", list(CAMPAIGNS))
 def test_a_group_sigterm_while_the_workers_work_stops_every_task_type(tmp_path, stored, kind):
-    assert (
-        stop_trial(tmp_path, kind, 2, signal.SIGTERM, stored[kind], when_busy(kind, 2)) == STOPPED
-    )
+    trial = stop_trial(tmp_path, kind, 2, signal.SIGTERM, stored[kind], when_busy(kind, 2))
+    assert trial.ending == STOPPED
 
 
 def test_a_group_sigterm_while_the_workers_start_is_a_stop_not_a_crash(tmp_path, stored):
@@ -60,7 +60,8 @@ def test_a_group_sigterm_while_the_workers_start_is_a_stop_not_a_crash(tmp_path,
     def starting(proc, out):
         wait_for(proc, lambda: children(proc.pid), "workers started")
 
-    assert stop_trial(tmp_path, "chain", 2, signal.SIGTERM, stored["chain"], starting) == STOPPED
+    ending, _ = stop_trial(tmp_path, "chain", 2, signal.SIGTERM, stored["chain"], starting)
+    assert ending == STOPPED
 
 
 def test_a_stop_before_the_workers_exist_starts_nothing(tmp_path, stored):
@@ -70,25 +71,23 @@ def test_a_stop_before_the_workers_exist_starts_nothing(tmp_path, stored):
     def parsed(proc, out):
         wait_for(proc, lambda: (out / "campaign.yaml").exists(), "parsed")
 
-    assert stop_trial(tmp_path, "single", 2, signal.SIGTERM, stored["single"], parsed) == STOPPED
+    ending, text = stop_trial(tmp_path, "single", 2, signal.SIGTERM, stored["single"], parsed)
+    assert ending == STOPPED and "0 complete, 0 failed, 2 not started" in text, text
 
 
 def test_sigterm_to_the_command_alone_reaches_its_workers(tmp_path, stored):
     """`kill PID` or `timeout`: the workers, deaf to signals, hear of it through the stop file."""
     when = when_busy("path", 2)
-    assert (
-        stop_trial(tmp_path, "path", 2, signal.SIGTERM, stored["path"], when, "parent") == STOPPED
-    )
+    trial = stop_trial(tmp_path, "path", 2, signal.SIGTERM, stored["path"], when, "parent")
+    assert trial.ending == STOPPED
 
 
 @pytest.mark.parametrize("jobs, sig", [(1, signal.SIGINT), (2, signal.SIGUSR1)])
 def test_ctrl_c_and_sigusr1_stop_a_quasistatic_campaign_as_sigterm_does(
     tmp_path, stored, jobs, sig
 ):
-    assert (
-        stop_trial(tmp_path, "chain", jobs, sig, stored["chain"], when_busy("chain", jobs))
-        == STOPPED
-    )
+    trial = stop_trial(tmp_path, "chain", jobs, sig, stored["chain"], when_busy("chain", jobs))
+    assert trial.ending == STOPPED
 
 
 def test_the_wall_time_budget_checkpoints_and_exits_0(tmp_path, stored):
@@ -163,9 +162,10 @@ def test_a_task_sees_its_stop_file_and_nothing_else(tmp_path):
     assert not watch()
     other.parent.mkdir()
     other.touch()
-    mine_seen = time.monotonic()
+    time.sleep(2 * LOOK_EVERY)  # past its next look
     assert not watch()
     mine.touch()
+    mine_seen = time.monotonic()
     while not watch():
         assert time.monotonic() - mine_seen < 10 * LOOK_EVERY + 5
         time.sleep(LOOK_EVERY / 4)
@@ -179,3 +179,27 @@ def test_the_signals_that_killed_workers_are_read_from_lokys_error():
     err = TerminatedWorkerError("... The exit codes of the workers are {SIGKILL(-9), SIGTERM(-15)}")
     assert exit_signals(err) == {signal.SIGKILL, signal.SIGTERM}
     assert exit_signals(TerminatedWorkerError("no codes")) is None
+
+
+def test_workers_whose_command_is_killed_checkpoint_and_end(tmp_path, stored):
+    """SIGKILL of the command itself (the OOM killer, `kill -9`): its workers, deaf to signals,
+    see they were re-parented, checkpoint their runs and exit; the re-run resumes bitwise."""
+    cfg, out = write_config(tmp_path, "single"), tmp_path / "out"
+    proc = start(cfg, 2)
+    wait_for(proc, lambda: busy(out, "single", 2) and len(children(proc.pid)) == 2, "busy")
+    workers = children(proc.pid)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate()
+
+    def running(pid: int) -> bool:
+        try:
+            return b"State:\tZ" not in (Path("/proc") / str(pid) / "status").read_bytes()
+        except OSError:
+            return False
+
+    t0 = time.monotonic()
+    while any(map(running, workers)):
+        assert time.monotonic() - t0 < 120, "orphaned workers kept running"
+        time.sleep(0.05)
+    assert len(list(out.glob("checkpoints/*.npz"))) == 2
+    rerun_completes_bitwise(cfg, 2, out, stored["single"])

@@ -27,9 +27,14 @@ from jamsweep.sim.checkpoint import STOP_SIGNALS, stop_requested
 LOOK_EVERY = 0.1  # s between looks at the stop file: a stat on a shared file system is not free
 
 
+# the command a pool worker of ours was started by (ignore_stop_signals); None elsewhere
+WORKER_OF: int | None = None
+
+
 def stop_file(directory: Path, invocation: str) -> Path:
-    """Where the command of `invocation` says its tasks are to stop."""
-    return Path(directory) / "locks" / f"{invocation}.stop"
+    """Where the command of `invocation` says its tasks are to stop (absolute: a dask worker
+    has a working directory of its own)."""
+    return Path(directory).resolve() / "locks" / f"{invocation}.stop"
 
 
 def request_stop(path: Path) -> str | None:
@@ -50,23 +55,37 @@ def clear_stop(path: Path) -> None:
 
 def ignore_stop_signals() -> None:
     """A pool worker's initializer: ignore the stop signals, then unblock them (a signal that
-    arrived while the worker started is discarded; its command heard it too)."""
+    arrived while the worker started is discarded; its command heard it too), and remember
+    the command that started it (StopWatch: a worker re-parented has lost its command)."""
+    global WORKER_OF
+    WORKER_OF = os.getppid()
     for sig in STOP_SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
 
+def orphaned() -> bool:
+    """This process is a pool worker of ours whose command has died (it was re-parented)."""
+    return WORKER_OF is not None and os.getppid() != WORKER_OF
+
+
+def exit_if_orphaned() -> None:
+    """A worker whose command died, its task stopped: nobody will take its result or give it
+    another task, and it is deaf to the stop signals, so it ends itself."""
+    if orphaned():
+        os._exit(0)
+
+
 class StopWatch:
     """Whether one task's invocation is to stop, seen from the process the task runs in: this
-    process's flag (a handler here, -j 1), the invocation's stop file, or the command gone.
+    process's flag (a handler here, -j 1), the invocation's stop file, or, in a loky worker of
+    ours, its command gone (the worker re-parented).
 
     Called at every chunk end of a run, so the file is looked at no more than every
     LOOK_EVERY seconds; once seen, a stop stays seen."""
 
-    def __init__(self, path: Path | None = None, parent_pid: int | None = None):
+    def __init__(self, path: Path | None = None):
         self.path = path
-        # a loky worker is the command's child: re-parented, its command has died
-        self.parent = parent_pid if parent_pid is not None and os.getppid() == parent_pid else None
         self.next_look = 0.0
         self.seen = False
 
@@ -76,6 +95,5 @@ class StopWatch:
         now = time.monotonic()
         if now >= self.next_look:
             self.next_look = now + LOOK_EVERY
-            gone = self.parent is not None and os.getppid() != self.parent
-            self.seen = gone or (self.path is not None and self.path.exists())
+            self.seen = orphaned() or (self.path is not None and self.path.exists())
         return self.seen

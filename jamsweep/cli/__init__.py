@@ -16,8 +16,10 @@ def main() -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     from jamsweep.cli.commands import app
+    from jamsweep.cli.execute import LISTEN_UNTIL_EXIT
 
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    LISTEN_UNTIL_EXIT["on"] = True  # this process is the command: its stop handlers stay
     app()
 
 

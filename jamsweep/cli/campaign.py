@@ -142,7 +142,8 @@ def run(
             typer.echo("run the same command again to continue", err=True)
         for r in rows:
             if r.status == Status.FAILED:
-                typer.echo(f"  failed {r.run_id}: {r.message.splitlines()[0]}", err=True)
+                why = (r.message or r.stop_reason).splitlines()[0]
+                typer.echo(f"  failed {r.run_id}: {why}", err=True)
         for r in rows:
             if r.status in (Status.WRITE_ERROR, Status.ERROR):
                 typer.echo(f"  {r.status} {r.run_id}: {r.stop_reason} {r.message}", err=True)

@@ -31,20 +31,8 @@ def warm_numba_cache() -> None:
     run_scene(expand_grid(tiny)[0])
 
 
-def start_resource_tracker_deaf_to_sigusr1() -> None:
-    """Start loky's resource tracker with SIGUSR1 ignored. The tracker is a process of our
-    group that ignores SIGINT and SIGTERM but not SIGUSR1 (SLURM's --signal warning), which
-    would kill it and print its tracebacks at exit; an ignored signal stays ignored across
-    the exec that starts it."""
-    import signal
-
-    from joblib.externals.loky.backend import resource_tracker
-
-    old = signal.signal(signal.SIGUSR1, signal.SIG_IGN)
-    try:
-        resource_tracker.ensure_running()
-    finally:
-        signal.signal(signal.SIGUSR1, old)
+# True in the `jamsweep` command's own process (cli.main): the stop handlers stay until it exits
+LISTEN_UNTIL_EXIT = {"on": False}
 
 
 @dataclass
@@ -54,6 +42,8 @@ class Invocation:
 
     id: str
     stop_file: Path | None = None
+    over: bool = False  # its work is done: a signal now changes nothing
+    keep_stop_file: bool = False  # its dask pool ended early: tasks may run on there
 
     def writes_to(self, directory: Path) -> None:
         """Tasks into `directory` from here on: a stop is told them through its stop file."""
@@ -64,6 +54,15 @@ class Invocation:
         if stop_requested():  # none is handed out then (cli.pool); said all the same
             request_stop(self.stop_file)
 
+    def abandon(self) -> None:
+        """Its dask pool ended before its tasks did: tell any task still running on the cluster
+        to stop, for good (the file stays, named by this invocation alone)."""
+        from jamsweep.campaign.stop import request_stop
+
+        if self.stop_file is not None:
+            request_stop(self.stop_file)
+            self.keep_stop_file = True
+
 
 @contextlib.contextmanager
 def stop_on_signals() -> Iterator[Invocation]:
@@ -71,7 +70,9 @@ def stop_on_signals() -> Iterator[Invocation]:
     its group: the running runs checkpoint at their next chunk end, no new ones start, and the
     summary is printed; a second SIGINT aborts at once. The first signal sets this process's
     flag and writes the invocation's stop file, through which its workers (deaf to the
-    signals, cli.pool) hear of it; later ones change nothing."""
+    signals, cli.pool) hear of it; later ones change nothing. In the command's own process the
+    handler stays after the work (LISTEN_UNTIL_EXIT): a signal while Python exits (loky joining
+    its workers) must not turn a finished command into one killed by it."""
     import signal
     import uuid
 
@@ -87,6 +88,8 @@ def stop_on_signals() -> Iterator[Invocation]:
                 raise KeyboardInterrupt
             return
         STOP["requested"] = True
+        if invocation.over:
+            return
         path = invocation.stop_file
         problem = None if path is None else request_stop(path)
         typer.echo(
@@ -101,9 +104,11 @@ def stop_on_signals() -> Iterator[Invocation]:
     try:
         yield invocation
     finally:
-        for sig, h in old.items():
-            signal.signal(sig, h)
-        if invocation.stop_file is not None:
+        invocation.over = True
+        if not LISTEN_UNTIL_EXIT["on"]:
+            for sig, h in old.items():
+                signal.signal(sig, h)
+        if invocation.stop_file is not None and not invocation.keep_stop_file:
             clear_stop(invocation.stop_file)
 
 
@@ -188,6 +193,21 @@ def execute_tasks(
     `invocation`: the command's, when it already listens for stops (stop_on_signals), else
     one of its own. Returns one campaign.task.RunRow per run: a stop at any moment, here or in
     a worker, leaves 'checkpointed' and 'not started' rows, never an exception (cli.pool)."""
+    from jamsweep.campaign.task import Options
+
+    with contextlib.ExitStack() as stack:
+        invocation = invocation or stack.enter_context(stop_on_signals())
+        invocation.writes_to(out)
+        return _execute_tasks(
+            work, out, label, jobs, Options(**options), texts or {}, backend, scheduler,
+            show_bar, invocation,
+        )  # fmt: skip
+
+
+def _execute_tasks(work, out, label, jobs, common, texts, backend, scheduler, show_bar, invocation):
+    """execute_tasks once its stop handlers are in place; `common`: the Options of every task."""
+    import dataclasses
+
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -196,22 +216,15 @@ def execute_tasks(
         TimeRemainingColumn,
     )
 
-    from jamsweep.campaign.task import Options
     from jamsweep.cli.pool import task_rows
     from jamsweep.sim.checkpoint import stop_requested
 
-    stack = contextlib.ExitStack()
-    invocation = invocation or stack.enter_context(stop_on_signals())
-    invocation.writes_to(out)
-    texts = texts or {}
     work = sorted(work, key=lambda t: -t.cost())  # long first
     total = sum(len(t.specs) for t in work)
     n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
     if not stop_requested():  # a stop while it compiles: nothing starts (cli.pool)
         warm_numba_cache()
-    if n_jobs > 1 and backend == "loky" and not stop_requested():
-        start_resource_tracker_deaf_to_sigusr1()
     rows: list = []
     columns = (
         "[progress.description]{task.description}",
@@ -224,7 +237,6 @@ def execute_tasks(
     # runs of multi-run tasks (shared paths, chains) end long before their task returns
     inside = {i for t in work if len(t.specs) > 1 and t.kind != "mechanics" for i in t.run_ids}
     with (
-        stack,
         parallel_backend(backend, scheduler) as dask_jobs,
         Progress(*columns, disable=not show_bar, transient=False) as bar,
     ):
@@ -242,19 +254,22 @@ def execute_tasks(
         # a shared path's task can take hours: its worker logs each run as it ends (loky workers
         # share our stderr; dask workers log elsewhere, so then we log them after the task)
         in_worker = lines and backend == "loky"
-        here = dict(invocation=invocation.id, parent_pid=os.getpid())
+        common = dataclasses.replace(
+            common, invocation=invocation.id, parent_pid=os.getpid(), stop_file=invocation.stop_file
+        )
 
-        def options_of(t) -> Options:
-            return Options(
+        def options_of(t):
+            return dataclasses.replace(
+                common,
                 config_yaml={i: texts.get(i, "") for i in t.run_ids},
                 echo=in_worker and len(t.specs) > 1,
-                stop_file=invocation.stop_file,
-                **here,
-                **options,
             )
 
+        # a pool ended early: its loky workers are killed, tasks on a dask cluster told to stop
+        abort = invocation.abandon if backend == "dask" else (lambda: None)
+        results = task_rows(work, out, options_of, dask_jobs or n_jobs, backend, abort)
         with watching or contextlib.nullcontext():
-            for rows_of_task in task_rows(work, out, options_of, dask_jobs or n_jobs, backend):
+            for rows_of_task in results:
                 logged = in_worker and len(rows_of_task) > 1
                 for row in rows_of_task:
                     rows.append(row)

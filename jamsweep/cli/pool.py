@@ -2,16 +2,19 @@
 existing cluster) whose workers never die of a stop signal.
 
 The pool is driven from a thread started with the stop signals blocked. Every thread it makes
-(joblib's, loky's executor manager) inherits that mask, and so does every worker process they
-spawn, however late (a replacement for a dead worker too); the workers' initializer then ignores
-the signals (campaign.stop.ignore_stop_signals). The main thread alone takes the signals, so the
+(joblib's, loky's executor manager) inherits that mask, and so does every process they spawn,
+however late: the workers (a replacement for a dead one too), whose initializer then ignores the
+signals (campaign.stop.ignore_stop_signals), and loky's resource tracker, which ignores SIGINT
+and SIGTERM itself and keeps SIGUSR1 blocked. The main thread alone takes the signals, so the
 command's handler always runs, and its workers hear of the stop through the stop file. After a
 stop no further task is handed out: those left get 'not started' rows here.
 
 A worker that dies all the same (SIGKILL, the kernel's OOM killer, a crash) breaks the pool.
-Then the runs of the tasks that did not come back get their rows from the disk: what was stored
-is stored, the rest is an error (or, when the death was the stop itself, a stopped run), and
-the command says so and exits non-zero instead of a traceback; the next invocation resumes.
+Then the runs of the tasks that did not come back get their rows from the disk: what this
+invocation stored is stored, the rest is an error (or, when the death was the stop itself, a
+stopped run), and the command says so and exits non-zero instead of a traceback; the next
+invocation resumes. A pool ended before its tasks (that, or a second Ctrl-C) kills its loky
+workers; under dask its stop file stays, for tasks still running on the cluster.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import queue
 import re
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -39,12 +43,15 @@ def task_rows(
     options_of: Callable[[Task], Options],
     n_jobs: int,
     backend: str,
+    on_abort: Callable[[], None] = lambda: None,
 ) -> Results:
     """Each task's rows as it ends (in any order): task.execute(directory, options_of(task))
     here when n_jobs is 1 with loky, else in the pool. A task not handed out before a stop
     gets 'not started' rows; after a worker died, those that did not come back get their rows
-    from `directory` (PoolBroke)."""
+    from `directory` (PoolBroke). `on_abort`: called when the pool ends before its tasks do
+    (a worker died, a second Ctrl-C), before its loky workers are killed."""
     handed: list[Task] = []
+    since = time.time()  # files older than this one are not this invocation's
 
     def handing_out() -> Iterator[Task]:
         for t in work:
@@ -57,18 +64,21 @@ def task_rows(
     if n_jobs == 1 and backend == "loky":
         results = (f(*args) for f, *args in calls)
     else:
-        results = pool_results(calls, n_jobs, backend)
+        results = pool_results(calls, n_jobs, backend, on_abort)
     returned: set[tuple[str, ...]] = set()
+    broke = None
     try:
         for rows in results:
             returned.add(tuple(r.run_id for r in rows))
             yield rows
-    except PoolBroke as broke:
+    except PoolBroke as err:
+        broke = err
         for t in handed:
             if tuple(t.run_ids) not in returned:
-                yield broke.rows(t, directory)
+                yield broke.rows(t, directory, since)
+    why = STOPPED if broke is None or broke.by_stop else "not started: the pool broke"
     for t in work[len(handed) :]:
-        yield [RunRow.of(s, Status.NOT_STARTED, STOPPED) for s in t.specs]
+        yield [RunRow.of(s, Status.NOT_STARTED, why) for s in t.specs]
 
 
 class PoolBroke(Exception):
@@ -79,13 +89,18 @@ class PoolBroke(Exception):
         super().__init__(why)
         self.why, self.by_stop = why, by_stop
 
-    def rows(self, task: Task, directory: Path) -> list[RunRow]:
-        """The rows of a task that did not come back, from what its runs left on disk."""
+    def rows(self, task: Task, directory: Path, since: float) -> list[RunRow]:
+        """The rows of a task that did not come back, from what its runs left on disk since
+        `since` (a file of an earlier invocation, under --force, is not this one's)."""
         out = []
         for spec in task.specs:
+            path = task.product.path(directory, spec.run_id)
             stored = task.product.stored(directory, spec.run_id)
+            with contextlib.suppress(OSError):
+                stored = stored if path.stat().st_mtime >= since else None
             if stored is not None:
-                out.append(RunRow.of(spec, stored, "stored before the pool broke"))
+                reason = "stored before the pool broke"
+                out.append(RunRow.of(spec, stored, reason, message=reason))
             elif self.by_stop:
                 resumable = checkpoint_path(directory, spec.run_id).exists()
                 status = Status.CHECKPOINTED if resumable else Status.NOT_STARTED
@@ -98,9 +113,18 @@ class PoolBroke(Exception):
     @classmethod
     def of(cls, err: BaseException) -> PoolBroke:
         codes = exit_signals(err)
-        named = ", ".join(signal.Signals(c).name for c in sorted(codes or ()))
+        named = ", ".join(signal_name(c) for c in sorted(codes or ()))
         why = f"a worker process of the pool died ({named or type(err).__name__})"
-        return cls(why, stop_requested() and (codes is None or codes <= set(STOP_SIGNALS)))
+        of_stop = bool(codes) and codes <= set(STOP_SIGNALS)  # loky's workers
+        of_stop = of_stop or type(err).__name__ == "KilledWorker"  # dask's, in our group
+        return cls(why, stop_requested() and of_stop)
+
+
+def signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:  # a real-time signal
+        return f"signal {number}"
 
 
 def exit_signals(err: BaseException) -> set[int] | None:
@@ -122,9 +146,13 @@ def worker_deaths() -> tuple[type[BaseException], ...]:
     return tuple(kinds)
 
 
-def pool_results(calls: Iterator[tuple], n_jobs: int, backend: str) -> Results:
+def pool_results(
+    calls: Iterator[tuple], n_jobs: int, backend: str, on_abort: Callable[[], None]
+) -> Results:
     """joblib's Parallel over the (function, *args) calls, driven from a thread that blocks
-    the stop signals; their results as they come, here in the main thread."""
+    the stop signals; their results as they come, here in the main thread. Ended before the
+    calls are (a worker's death, a second Ctrl-C, the caller gone): `on_abort`, then this
+    process's loky workers killed, so that nothing runs on after the command."""
     from joblib import Parallel, delayed, parallel_config
 
     inbox: queue.Queue = queue.Queue()
@@ -145,9 +173,12 @@ def pool_results(calls: Iterator[tuple], n_jobs: int, backend: str) -> Results:
 
     blocked = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
     try:  # a thread starts with its creator's mask: this one, and all it makes, block them
+        start_resource_trackers()
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)  # again: see there
         threading.Thread(target=drive, name="jamsweep-pool", daemon=True).start()
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)  # a signal meanwhile comes now
+    finished = False
     try:
         while True:
             try:
@@ -155,6 +186,7 @@ def pool_results(calls: Iterator[tuple], n_jobs: int, backend: str) -> Results:
             except queue.Empty:
                 continue
             if what == "done":
+                finished = True
                 return
             if what == "rows":
                 yield value
@@ -162,9 +194,25 @@ def pool_results(calls: Iterator[tuple], n_jobs: int, backend: str) -> Results:
                 raise PoolBroke.of(value) from value
             else:
                 raise value
-    except KeyboardInterrupt:  # a second Ctrl-C: abort at once, the workers too
-        kill_workers()
-        raise
+    finally:
+        if not finished:
+            on_abort()
+            kill_workers()
+
+
+def start_resource_trackers() -> None:
+    """Start loky's and multiprocessing's resource trackers in this thread, before the pool's.
+    Left to the pool, the first worker's spawn starts them there, and multiprocessing's
+    ensure_running ends with SIG_UNBLOCK of SIGINT and SIGTERM in its thread (CPython 3.11's
+    multiprocessing/resource_tracker.py), so every worker spawned from it would start able to
+    die of them. Called with the stop signals blocked: the trackers inherit SIGUSR1 blocked (they
+    ignore SIGINT and SIGTERM themselves), and the caller restores its mask afterwards."""
+    from multiprocessing import resource_tracker as mp_resource_tracker
+
+    from joblib.externals.loky.backend import resource_tracker
+
+    resource_tracker.ensure_running()
+    mp_resource_tracker.ensure_running()
 
 
 def kill_workers() -> None:

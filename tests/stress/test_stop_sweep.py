@@ -24,7 +24,8 @@ from stop_trials import CAMPAIGNS, kill_a_worker, reference, stop_trial
 
 pytestmark = pytest.mark.stress
 
-# fractions of the uninterrupted campaign's wall time (measured beside the hog): the start-up
+# fractions of the uninterrupted campaign's wall time (measured beside the hog, with the same
+# -j): the start-up
 # (before the config is parsed, the kernels' warm-up, workers starting), the work, and the end
 FRACTIONS = (0.0, 0.03, 0.08, 0.15, 0.25, 0.4, 0.6, 0.8, 0.95, 1.1)
 SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
@@ -41,8 +42,13 @@ def hog():
 
 @pytest.fixture(scope="module")
 def refs(tmp_path_factory, hog):
-    """Each kind's uninterrupted stored numbers and wall time, beside the hog."""
-    return {k: reference(tmp_path_factory.mktemp(f"ref-{k}"), k) for k in CAMPAIGNS}
+    """Each kind's uninterrupted stored numbers and wall time with -j 1 and -j 2, beside the
+    hog (the numbers are the same: `tests/test_stress.py` checks -j 1 against -j 2)."""
+    return {
+        (k, j): reference(tmp_path_factory.mktemp(f"ref-{k}-{j}"), k, j)
+        for k in CAMPAIGNS
+        for j in (1, 2)
+    }
 
 
 @pytest.fixture(scope="module")
@@ -61,13 +67,14 @@ def log(tmp_path_factory):
 def test_a_stop_at_any_delay_ends_cleanly_and_resumes_bitwise(
     tmp_path, hog, refs, log, kind, jobs, sig
 ):
-    ref, seconds = refs[kind]
+    ref, seconds = refs[kind, jobs]
+    assert ref == refs[kind, 3 - jobs][0]
     outcomes = []
     for k, fraction in enumerate(FRACTIONS):
         delay = fraction * seconds
         directory = tmp_path / f"d{k}"
         directory.mkdir()
-        ending = stop_trial(directory, kind, jobs, sig, ref, delay)
+        ending = stop_trial(directory, kind, jobs, sig, ref, delay).ending
         outcomes.append(ending)
         log.append(
             dict(kind=kind, jobs=jobs, signal=signal.Signals(sig).name, delay=round(delay, 3),
@@ -78,5 +85,5 @@ def test_a_stop_at_any_delay_ends_cleanly_and_resumes_bitwise(
 
 @pytest.mark.parametrize("kind", list(CAMPAIGNS))
 def test_sigkill_of_one_worker_fails_cleanly_and_resumes(tmp_path, hog, refs, log, kind):
-    kill_a_worker(tmp_path, kind, refs[kind][0])
+    kill_a_worker(tmp_path, kind, refs[kind, 2][0])
     log.append(dict(kind=kind, jobs=2, signal="SIGKILL (one worker)", outcome="failed cleanly"))

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
+from jamsweep.campaign.stop import exit_if_orphaned
 from jamsweep.campaign.task.guard import RUN_FILES, Guard, Options, Product
 from jamsweep.campaign.task.rows import RunRow
 from jamsweep.sim.checkpoint import begin_invocation, catch_stop_signals
@@ -38,8 +39,11 @@ class Task(ABC):
         options = options or Options()
         begin_invocation(options.invocation)
         in_worker = options.parent_pid is not None and os.getpid() != options.parent_pid
-        with catch_stop_signals(keep=in_worker):
-            return self._execute(Guard(Path(directory), options, self.product))
+        try:
+            with catch_stop_signals(keep=in_worker):
+                return self._execute(Guard(Path(directory), options, self.product))
+        finally:
+            exit_if_orphaned()  # its command died: what it stored is stored, it ends
 
     @property
     def run_ids(self) -> list[str]:

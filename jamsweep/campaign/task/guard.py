@@ -121,7 +121,7 @@ class Guard:
         self.directory = Path(directory)
         self.options = options
         self.product = product
-        self.stop_seen = StopWatch(options.stop_file, options.parent_pid)
+        self.stop_seen = StopWatch(options.stop_file)
 
     def stopping(self) -> bool:
         """The invocation is told to stop, or its wall-time budget is used up."""
