@@ -4,8 +4,10 @@ The package itself imports nothing, so that `main` runs before the command's mod
 while they load (typer, pydantic, numba: a second or more on a busy node) a SIGINT ends the
 command silently with the signal's status, as SIGTERM and SIGUSR1 do, instead of a
 KeyboardInterrupt traceback from the middle of an import. From the command's start a Ctrl-C is
-typer's (exit 130), and from the parse of its config on, `run` and `mechanics` stop cleanly
-(cli.execute.stop_on_signals).
+exit 130, and from the parse of its config on, `run` and `mechanics` stop cleanly
+(cli.execute.stop_on_signals). Once the command has returned, the stop signals are ignored: a
+signal in the last moments of a finished command (a job step's `scancel` just after the end)
+leaves its exit status 0.
 """
 
 from __future__ import annotations
@@ -20,7 +22,16 @@ def main() -> None:
 
     signal.signal(signal.SIGINT, signal.default_int_handler)
     LISTEN_UNTIL_EXIT["on"] = True  # this process is the command: its stop handlers stay
-    app()
+    try:
+        app()
+    except KeyboardInterrupt:  # a Ctrl-C while typer builds the command, before it runs
+        raise SystemExit(130) from None
+    finally:
+        # The command is over and what it made is stored: a stop signal now (while loky's
+        # workers shut down, or once CPython's finalisation has put the default actions back)
+        # must not turn a finished command into a killed one.
+        for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1):
+            signal.signal(sig, signal.SIG_IGN)
 
 
 def __getattr__(name: str):
