@@ -73,11 +73,11 @@ def measure_one(n: int, relax_steps: int, lammps: bool) -> dict:
         from lammps_driver import lammps_available, run_lammps
 
         if lammps_available():
-            pos = scene.initial_positions
+            pos = scene.progress.initial_positions
             out = run_lammps(
                 pos[:, 0],
                 pos[:, 1],
-                scene.diameters,
+                scene.progress.diameters,
                 spec.box_length,
                 k_n=spec.k_n,
                 eta_n=spec.eta_n,

@@ -31,7 +31,7 @@ _API = {
     "expand_grid": ("jamsweep.campaign.grid", "expand_grid"),
     "RunSpec": ("jamsweep.sim.spec", "RunSpec"),
     "run_scene": ("jamsweep.sim.run", "run_scene"),
-    "SceneResult": ("jamsweep.sim.scene", "SceneResult"),
+    "SceneResult": ("jamsweep.sim.result", "SceneResult"),
     "read_run": ("jamsweep.campaign.store", "read_run"),
     "mechanics": ("jamsweep.campaign.mechanics", "mechanics"),
     "reduce": ("jamsweep.analysis.reduce", "reduce"),

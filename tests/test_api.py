@@ -65,8 +65,8 @@ def test_run_scene_gives_bitwise_the_stored_run(campaign):
     np.testing.assert_array_equal(res.final_positions, data["final/positions"])
     assert res.box_length == data["attrs"]["box_length"]
     if protocol == "quasistatic":
-        assert res.extra["delta_phi"] == spec.delta_phi
-        assert res.extra["phi_j"] == data["attrs"]["phi_j"]
+        assert res.extra.delta_phi == spec.delta_phi
+        assert res.extra.phi_j == data["attrs"]["phi_j"]
 
 
 def test_mechanics_of_a_stored_static_state(campaign):

@@ -29,11 +29,11 @@ class StopAfter(Checkpointer):
         super().__init__(path, every=float("inf"))
         self.phase, self.n, self.seen = phase, n, 0
 
-    def at_chunk_end(self, scene, st):
-        if scene.phase == self.phase:
+    def at_chunk_end(self, spec, progress, st, wall):
+        if progress.phase == self.phase:
             self.seen += 1
             self.stop_requested = self.seen >= self.n
-        super().at_chunk_end(scene, st)
+        super().at_chunk_end(spec, progress, st, wall)
 
 
 def finish(spec, path, fire_chunk=10_000, expect_resume=True):
@@ -54,8 +54,8 @@ def assert_same(a, b):
         b.steps_relax,
         b.steps_fire,
     )
-    for key in a.series:
-        assert np.array_equal(a.series[key], b.series[key]), key
+    for key, values in a.series.arrays().items():
+        assert np.array_equal(values, b.series.arrays()[key]), key
     assert a.final == b.final
 
 
@@ -82,11 +82,11 @@ class StopWhenWatching(Checkpointer):
         super().__init__(path, every=float("inf"))
         self.chunks_watching = 0
 
-    def at_chunk_end(self, scene, st):
-        if scene.watch.since is not None:
+    def at_chunk_end(self, spec, progress, st, wall):
+        if progress.damped.unjammed_since is not None:
             self.chunks_watching += 1
             self.stop_requested = self.chunks_watching >= 5
-        super().at_chunk_end(scene, st)
+        super().at_chunk_end(spec, progress, st, wall)
 
 
 def test_damped_resume_keeps_the_unjammed_watch(tmp_path):
@@ -104,7 +104,7 @@ def test_damped_resume_keeps_the_unjammed_watch(tmp_path):
     scene.checkpointer = StopWhenWatching(path)
     with pytest.raises(Interrupted):
         scene.run()
-    assert scene.watch.since is not None
+    assert scene.progress.damped.unjammed_since is not None
     assert_same(finish(spec, path), ref)
 
 

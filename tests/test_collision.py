@@ -5,6 +5,7 @@ import pytest
 
 from jamsweep.sim import units
 from jamsweep.sim.kernel.integrate import VX
+from jamsweep.sim.kernel.records import MDNumerics
 from jamsweep.sim.state import State
 
 RHO = 1.4
@@ -32,7 +33,7 @@ def collide(pair: str, dt_fraction: float, k_n=1e4, eta_n=1.0, v0=1.0, phase=0.3
     gaps = np.empty(n_steps + 1)
     gaps[0] = gap0
     for k in range(1, n_steps + 1):
-        st.advance(1, h, k_n, eta_n, skin=0.3, step0=k - 1)
+        st.advance(MDNumerics.of(k_n, eta_n, h, 0.3), 1, step0=k - 1)
         x = st.by_id(st.x)
         gaps[k] = abs(x[1] - x[0]) - 0.5 * (d1 + d2)
     inside = np.flatnonzero(gaps < 0)

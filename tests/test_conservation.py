@@ -5,6 +5,7 @@ from conftest import make_spec, random_disks
 
 from jamsweep.sim import units
 from jamsweep.sim.kernel.integrate import MASS, VX, VY
+from jamsweep.sim.kernel.records import MDNumerics
 from jamsweep.sim.run import run_scene
 from jamsweep.sim.scene import Scene
 from jamsweep.sim.state import State
@@ -30,7 +31,7 @@ def test_momentum_conserved_after_growth():
 
 def energy(st: State, k_n: float) -> float:
     stats = st.stats(1.0, k_n)
-    return (stats["kinetic_energy"] + stats["elastic_energy"]) * st.n
+    return (stats.kinetic_energy + stats.elastic_energy) * st.n
 
 
 def energy_error(dt_fraction: float, t_total: float = 2.0, n: int = 64) -> float:
@@ -53,7 +54,7 @@ def energy_error(dt_fraction: float, t_total: float = 2.0, n: int = 64) -> float
     worst = 0.0
     step = 0
     while step < n_steps:
-        st.advance(every, h, k_n, 0.0, step0=step)
+        st.advance(MDNumerics.of(k_n, 0.0, h, 0.2), every, step0=step)
         step += every
         worst = max(worst, abs(energy(st, k_n) - e0) / e0)
     return worst
@@ -76,7 +77,7 @@ def test_damping_only_removes_energy():
     h = units.time_step(k_n, 1.0, rho, 0.01)
     e_start = e_prev = energy(st, k_n)
     for k in range(50):
-        st.advance(100, h, k_n, 1.0, step0=100 * k)
+        st.advance(MDNumerics.of(k_n, 1.0, h, 0.2), 100, step0=100 * k)
         e = energy(st, k_n)
         assert e <= e_prev * (1 + 1e-6)
         e_prev = e

@@ -15,9 +15,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "jamsweep"
 # contact.pair_forces, the callee the test edits.
 ONE_STEP = """
 import numpy as np
+from jamsweep.sim.kernel.records import MDNumerics
 from jamsweep.sim.state import State
 st = State.from_arrays(np.array([[1.0, 1.0], [1.9, 1.0]]), np.ones(2), 10.0, skin=0.1)
-st.advance(1, 1e-3, 1000.0, 0.0, 0.1)
+st.advance(MDNumerics.of(1000.0, 0.0, 1e-3, 0.1), 1)
 print(repr(float(st.velocities()[0, 0])))
 """
 

@@ -50,7 +50,7 @@ def test_list_forces_equal_brute_force(n, phi, rho, s, seed):
     scale = max(1.0, np.abs(f_ref).max())
     assert np.allclose(state.forces_by_id(), f_ref, rtol=0, atol=1e-12 * scale)
     stats = state.stats(s, K_N)
-    assert stats["contacts"] == n_pairs
+    assert stats.contacts == n_pairs
 
 
 def test_self_image_bond_in_a_tiny_box():
@@ -62,8 +62,8 @@ def test_self_image_bond_in_a_tiny_box():
     state = State.from_arrays(pos, diam, L)
     stats = state.stats(1.0, K_N)
     _, n_pairs = brute_force_forces(pos, np.zeros((2, 2)), diam, L, 1.0)
-    assert stats["contacts"] == n_pairs >= 2  # two self-image bonds at least
-    assert stats["pressure"] > 0
+    assert stats.contacts == n_pairs >= 2  # two self-image bonds at least
+    assert stats.pressure > 0
 
 
 def test_no_contact_missed_along_a_growth_run():
@@ -84,7 +84,7 @@ def test_no_contact_missed_along_a_growth_run():
         m = scene._md(state, 1 if every_step else 10)
         r = state.R * scene.scale(scene.step)
         pairs = brute_force_pairs(state.x, state.y, r, state.L)
-        assert m["contacts"] == len(pairs), f"step {scene.step}"
+        assert m.contacts == len(pairs), f"step {scene.step}"
         checks += 1
     assert checks > 9000 and state.rebuilds[0] > 100
 

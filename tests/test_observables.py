@@ -141,8 +141,8 @@ def test_jammed_packing_from_the_kernel():
     )
     scal, arrays = obs.compute(res.final_positions, res.diameters, res.box_length, 1e4)
     assert scal["jammed"] == 1 and scal["z"] > 4.0 and scal["rattler_fraction"] < 0.1
-    assert scal["pressure"] == pytest.approx(res.final["pressure"], rel=1e-9)
-    assert scal["n_contacts"] == res.final["contacts"]
+    assert scal["pressure"] == pytest.approx(res.final.pressure, rel=1e-9)
+    assert scal["n_contacts"] == res.final.contacts
     assert np.all(arrays["forces"] > 0) and 1.0 < scal["g_plus"]
     fd = obs.force_distribution(arrays["forces"])
     widths = np.diff(fd["pfs_edges"])

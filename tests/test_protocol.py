@@ -5,8 +5,9 @@ import pytest
 from conftest import brute_force_pairs, make_spec
 
 from jamsweep.sim import units
+from jamsweep.sim.result import final_phi
 from jamsweep.sim.run import run_scene
-from jamsweep.sim.scene import Scene, final_phi
+from jamsweep.sim.scene import Scene
 
 
 def test_growth_lands_exactly_on_target():
@@ -22,7 +23,7 @@ def test_growth_lands_exactly_on_target():
     assert scene.step == scene.n_growth
     m = st.stats(1.0, spec.k_n)
     ref = brute_force_pairs(st.x, st.y, st.R, st.L)  # R: the final radii (s = 1)
-    assert m["contacts"] == len(ref)
+    assert m.contacts == len(ref)
     assert final_phi(run_scene(spec)) == pytest.approx(0.84, abs=1e-12)
 
 
@@ -87,7 +88,7 @@ def test_dilute_packing_is_classified_unjammed(method):
 def test_dense_packing_is_not_classified_unjammed():
     res = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "damped", "max_time": 30.0}))
     assert res.stop_reason in ("ke_threshold", "max_time")
-    assert res.final["contacts"] > 64
+    assert res.final.contacts > 64
 
 
 def test_fire_reaches_a_tight_force_tolerance():
@@ -101,9 +102,9 @@ def test_fire_reaches_a_tight_force_tolerance():
         )
     )
     assert res.stop_reason == "force_tolerance"
-    assert res.final["fire_max_force"] < 1e-12 * res.final["fire_mean_contact_force"]
+    assert res.final.fire_max_force < 1e-12 * res.final.fire_mean_contact_force
     # from the stored (rounded) positions the residual is the eps L round-off, far below 1e-9
-    assert res.final["residual_force"] < 1e-9
+    assert res.final.residual_force < 1e-9
 
 
 def test_fire_step_cap_is_a_stop_reason():
@@ -123,7 +124,7 @@ def test_hybrid_lands_in_the_long_damped_runs_basin():
     assert long.stop_reason == "ke_threshold"
     hyb = run_scene(make_spec(grid={"phi": [0.9]}, relax={"method": "hybrid"}))
     assert hyb.stop_reason == "force_tolerance"
-    assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-6)
+    assert hyb.final.pressure == pytest.approx(long.final.pressure, rel=1e-6)
     d = hyb.final_positions - long.final_positions
     d -= hyb.box_length * np.rint(d / hyb.box_length)
     d -= d.mean(axis=0)  # FIRE's velocity mixing does not conserve momentum: a rigid shift
@@ -144,7 +145,7 @@ def test_hybrid_matches_long_damped_near_phi_c(seed):
     )
     hyb = run_scene(make_spec(system={"n_particles": 256}, grid=grid, relax={"method": "hybrid"}))
     assert long.stop_reason == "ke_threshold" and hyb.stop_reason == "force_tolerance"
-    assert hyb.final["pressure"] == pytest.approx(long.final["pressure"], rel=1e-5)
+    assert hyb.final.pressure == pytest.approx(long.final.pressure, rel=1e-5)
 
 
 def test_nonfinite_state_fails_cleanly(monkeypatch):
@@ -184,7 +185,7 @@ def test_damped_stops_on_kinetic_threshold(measure):
     )
     assert res.stop_reason == "ke_threshold"
     key = "kinetic_energy" if measure == "all" else "kinetic_energy_network"
-    assert res.final[key] < 1e-8
+    assert getattr(res.final, key) < 1e-8
 
 
 def test_network_kinetic_energy_ignores_free_particles():
@@ -200,23 +201,28 @@ def test_network_kinetic_energy_ignores_free_particles():
 def test_unjammed_watch():
     from jamsweep.sim.stops import UnjammedWatch
 
+    def verdicts(watch, checks):
+        """The watch's verdict at each (t, U, K) in turn, its open window carried along."""
+        since, out = None, []
+        for t_relax, elastic, kinetic in checks:
+            unjammed, since = watch.verdict(since, t_relax, elastic, kinetic)
+            out.append(unjammed)
+        return out
+
     t = np.arange(0, 200, 0.1)
     # jammed: static U = 1e-6 while K decays exponentially: never unjammed
     w = UnjammedWatch(16, 1.0, 1e-7, 5.0)
-    assert not any(
-        w.unjammed(ti, 1e-6 + 0.5 * k, k) for ti, k in zip(t, 1e-3 * np.exp(-t / 5), strict=True)
-    )
+    k = 1e-3 * np.exp(-t / 5)
+    assert not any(verdicts(w, zip(t, 1e-6 + 0.5 * k, k, strict=True)))
     # cooling gas: U = K / 2, K ~ t^-2: unjammed once K < 1e-7 has held for 5 t_u
-    w = UnjammedWatch(16, 1.0, 1e-7, 5.0)
     k = 1e-3 / (1 + t) ** 2
-    hits = [ti for ti, ki in zip(t, k, strict=True) if w.unjammed(ti, 0.5 * ki, ki)]
+    hits = t[verdicts(w, zip(t, 0.5 * k, k, strict=True))]
     t_cold = t[np.argmax(k < 1e-7)]
-    assert hits and hits[0] == pytest.approx(t_cold + 5.0, abs=0.11)
+    assert len(hits) and hits[0] == pytest.approx(t_cold + 5.0, abs=0.11)
     # a single jammed-looking check resets the window
     w = UnjammedWatch(0, 1.0, 1.0, 1.0)
-    assert not w.unjammed(0.0, 0.1, 0.5) and not w.unjammed(0.9, 0.1, 0.5)
-    assert not w.unjammed(1.0, 1.0, 0.5) and not w.unjammed(1.5, 0.1, 0.5)
-    assert w.unjammed(2.5, 0.1, 0.5)
+    checks = [(0.0, 0.1, 0.5), (0.9, 0.1, 0.5), (1.0, 1.0, 0.5), (1.5, 0.1, 0.5), (2.5, 0.1, 0.5)]
+    assert verdicts(w, checks) == [False, False, False, False, True]
 
 
 def test_energy_relative_threshold_stops_damped_relaxation_when_k_is_a_fraction_of_u():
@@ -229,6 +235,6 @@ def test_energy_relative_threshold_stops_damped_relaxation_when_k_is_a_fraction_
     assert off.run_id == make_spec(relax=damped).run_id  # off: not in the id
     res = run_scene(rel)
     assert res.stop_reason == "ke_threshold"
-    k, u = res.final["kinetic_energy_network"], res.final["elastic_energy"]
+    k, u = res.final.kinetic_energy_network, res.final.elastic_energy
     assert 0 < k < 1e-4 * u
     assert run_scene(base).stop_reason == "max_time"  # 1e-30 alone is never reached

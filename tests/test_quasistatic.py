@@ -356,17 +356,17 @@ def test_a_stop_during_the_origin_is_honoured_between_its_branches(tmp_path, mon
     branch, instead of after its origin and a state (minutes at N = 4096); nothing written."""
     from jamsweep.campaign.config import load_config
     from jamsweep.campaign.grid import expand_grid
-    from jamsweep.sim import checkpoint, shared
+    from jamsweep.sim import shared, stopping
 
     branches = []
     branch = shared.SharedPath.branch
 
     def branch_then_stop(self, phi):
         branches.append(phi)
-        checkpoint.STOP["requested"] = True  # what the signal handler does
+        stopping.PROCESS.request()  # what the signal handler does
         return branch(self, phi)
 
-    monkeypatch.setitem(checkpoint.STOP, "requested", False)
+    monkeypatch.setattr(stopping.PROCESS, "requested", False)
     monkeypatch.setattr(shared.SharedPath, "branch", branch_then_stop)
     cfg = qs_campaign(tmp_path, seeds=(1,))
     (task,) = make_tasks(expand_grid(load_config(cfg)))
@@ -386,7 +386,7 @@ def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, mon
     from jamsweep.campaign.config import load_config
     from jamsweep.campaign.grid import expand_grid
     from jamsweep.campaign.store import stored_numbers
-    from jamsweep.sim import chain, checkpoint
+    from jamsweep.sim import chain, stopping
     from jamsweep.sim.kernel import fire
 
     minimisers = chain.minimisers
@@ -396,7 +396,7 @@ def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, mon
         return decide_, dataclasses.replace(state_, chunk=500)
 
     monkeypatch.setattr(chain, "minimisers", small_chunks)
-    monkeypatch.setitem(checkpoint.STOP, "requested", False)
+    monkeypatch.setattr(stopping.PROCESS, "requested", False)
     cfg = load_config(qs_campaign(tmp_path, seeds=(1,)))
 
     def execute(directory):
@@ -414,8 +414,8 @@ def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, mon
     def steps_then_stop(*args):
         out = steps(*args)
         if state_chunks:
-            state_chunks.append(out[1])
-            checkpoint.STOP["requested"] = True  # what the signal handler does
+            state_chunks.append(out[0].steps)
+            stopping.PROCESS.request()  # what the signal handler does
         return out
 
     monkeypatch.setattr(chain, "find_origin", find_then_watch)
@@ -426,7 +426,7 @@ def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, mon
     assert rows[0].status == "not started" and "within a chain" in rows[0].stop_reason
     assert not list(stopped.rglob("*.h5")) and len(list(stopped.rglob("chain-*.npz"))) == 1
     monkeypatch.setattr(fire, "fire_steps", steps)
-    checkpoint.STOP["requested"] = False
+    stopping.PROCESS.requested = False
     execute(stopped)
     names = sorted(p.name for p in (tmp_path / "reference" / "runs").glob("*.h5"))
     assert len(names) == 6 and names == sorted(p.name for p in (stopped / "runs").glob("*.h5"))

@@ -21,8 +21,9 @@ from jamsweep.cli import app
 from jamsweep.sim import shared
 from jamsweep.sim.checkpoint import Checkpointer
 from jamsweep.sim.errors import Interrupted
+from jamsweep.sim.result import final_phi
 from jamsweep.sim.run import run_scene
-from jamsweep.sim.scene import Scene, final_phi
+from jamsweep.sim.scene import Scene
 
 RELAX = {"method": "hybrid", "damped_time": 2.0, "force_tolerance": 1e-8}
 

@@ -33,8 +33,8 @@ from stop_trials import (
     write_config,
 )
 
-from jamsweep.campaign.stop import LOOK_EVERY, StopWatch
 from jamsweep.cli.pool import exit_signals
+from jamsweep.sim.stopping import LOOK_EVERY, PROCESS, StopWatch
 
 
 @pytest.fixture(scope="module")
@@ -140,18 +140,17 @@ def test_a_stop_belongs_to_its_invocation(tmp_path):
     from conftest import make_spec
 
     from jamsweep.campaign.task import Options, make_tasks
-    from jamsweep.sim import checkpoint
 
     (task,) = make_tasks([make_spec(system={"n_particles": 16}, relax={"method": "fire"})])
-    checkpoint.begin_invocation("stopped")
-    checkpoint.STOP["requested"] = True  # what a stop signal did during "stopped"
+    PROCESS.begin("stopped")
+    PROCESS.request()  # what a stop signal did during "stopped"
     try:
         (row,) = task.execute(tmp_path, Options(invocation="stopped"))
         assert row.status == "not started"
         (row,) = task.execute(tmp_path, Options(invocation="next"))
         assert row.status == "complete"
     finally:
-        checkpoint.begin_invocation(None)
+        PROCESS.begin(None)
 
 
 def test_a_task_sees_its_stop_file_and_nothing_else(tmp_path):

@@ -4,8 +4,9 @@ The only module that imports h5py. A file is built in memory and its bytes are w
 I/O under a temporary name in the same directory, then renamed (files.write_bytes_atomic): a file
 with the final name is always whole, and a failed write (a full disk, a file-size limit) is an
 ordinary OSError that leaves no HDF5 handle on a broken file behind.
-The schema is documented field by field in docs/hdf5.md; SCHEMA_VERSION changes only when a field
-changes meaning or disappears (adding fields keeps it).
+The root attributes are stated once, in campaign.schema (which also writes their table in
+docs/hdf5.md); SCHEMA_VERSION changes only when a field changes meaning or disappears (adding
+fields keeps it).
 """
 
 from __future__ import annotations
@@ -13,10 +14,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import platform
-import socket
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 
 import h5py
@@ -24,10 +22,11 @@ import numba
 import numpy as np
 
 from jamsweep._version import provenance
+from jamsweep.campaign.schema import SCHEMA_VERSION, SERIES, TABLE_ATTRS, Source, root_values
 from jamsweep.files import write_bytes_atomic
 from jamsweep.sim.spec import RunSpec
 
-SCHEMA_VERSION = 1
+__all__ = ["SCHEMA_VERSION", "TABLE_ATTRS"]  # stated in campaign.schema, used from here too
 RUNS = "runs"
 
 
@@ -63,50 +62,8 @@ def write_run(
 
 def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     spec: RunSpec = result.spec
-    a = f.attrs
-    a["schema_version"] = SCHEMA_VERSION
-    a.update(provenance())  # jamsweep_version, results_version, git_commit
-    a["run_id"] = spec.run_id
-    a["seed"] = spec.seed
-    a["rho"] = spec.rho
-    a["phi"] = spec.phi
-    a["n_particles"] = spec.n_particles
-    a["k_n"] = spec.k_n
-    a["eta_n"] = spec.eta_n
-    a["growth_rate"] = spec.growth_rate
-    a["initial_fraction"] = spec.initial_fraction
-    a["init"] = spec.init
-    a["relax_method"] = spec.relax.method
-    a["protocol"] = spec.protocol
-    if spec.shared_phi_end is not None:  # the phi its growth path ran to (shared growth)
-        a["shared_phi_end"] = spec.shared_phi_end
-    a["dt"] = result.h
-    a["t_c"] = result.contact_times["ss"]
-    for pair in ("ss", "ls", "ll"):
-        a[f"restitution_{pair}"] = result.restitutions[pair]
-        a[f"t_c_{pair}"] = result.contact_times[pair]
-    a["box_length"] = result.box_length
-    a["status"] = result.status
-    a["stop_reason"] = result.stop_reason
-    a["message"] = result.message
-    a["wall_seconds"] = result.wall_seconds
-    a["steps"] = result.steps_growth + result.steps_relax + result.steps_fire
-    a["steps_growth"] = result.steps_growth
-    a["steps_relax"] = result.steps_relax
-    a["steps_fire"] = result.steps_fire
-    a["relax_time"] = result.relax_time
-    a["rebuilds"] = result.rebuilds
-    a["config_yaml"] = config_yaml
-    a["spec_json"] = json.dumps(spec.stored(), sort_keys=True)
-    a["identity_json"] = json.dumps(spec.identity(), sort_keys=True)  # what run_id hashes
-    a["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
-    a["host"] = socket.gethostname()
-    a["python_version"] = platform.python_version()
-    a["numpy_version"] = np.__version__
-    a["numba_version"] = numba.__version__
-    a["h5py_version"] = h5py.__version__
-    for key, val in result.extra.items():  # quasistatic states: their own phi, phi_J, ...
-        a[key] = val
+    versions = {"numpy": np.__version__, "numba": numba.__version__, "h5py": h5py.__version__}
+    f.attrs.update(root_values(Source(result, config_yaml, provenance(), versions)))
 
     g = f.create_group("initial")
     _dataset(g, "positions", result.initial_positions, "l_u", "positions at t = 0, id order")
@@ -115,19 +72,11 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     _dataset(g, "positions", result.final_positions, "l_u", "static state, wrapped into [0, L)")
     _dataset(g, "velocities", result.final_velocities, "l_u/t_u", "velocities of the final state")
     _dataset(g, "diameters", result.diameters, "l_u", "sigma_i(t_0): 1 (large) or 1/rho (small)")
-    for key, val in result.final.items():
-        g.attrs[key] = val
+    if result.final is not None:
+        g.attrs.update(result.final.stored())
     g = f.create_group("series")
-    units = {
-        "time": "t_u",
-        "kinetic_energy": "m_u l_u^2/t_u^2 per particle",
-        "elastic_energy": "m_u l_u^2/t_u^2 per particle",
-        "phi": "1",
-        "pressure": "m_u/t_u^2 (2D)",
-        "contacts": "pairs",
-    }
-    for key, val in result.series.items():
-        _dataset(g, key, val, units[key], f"{key} sampled every {spec.series_interval} t_u")
+    for key, val in result.series.arrays().items():
+        _dataset(g, key, val, SERIES[key][0], f"{key} sampled every {spec.series_interval} t_u")
     g = f.create_group("snapshots/growth_end")
     g.attrs["time"] = result.steps_growth * result.h
     _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
@@ -209,38 +158,6 @@ def read_info(path: Path) -> RunInfo:
             )
     except (OSError, KeyError, ValueError) as err:
         raise StoreError(f"{path}: unreadable or incomplete run file ({err})") from None
-
-
-TABLE_ATTRS = (
-    "run_id",
-    "rho",
-    "phi",
-    "seed",
-    "n_particles",
-    "k_n",
-    "eta_n",
-    "growth_rate",
-    "initial_fraction",
-    "init",
-    "relax_method",
-    "protocol",
-    "shared_phi_end",
-    "delta_phi",
-    "phi_j",
-    "phi_j_lo",
-    "phi_j_hi",
-    "dt",
-    "box_length",
-    "status",
-    "stop_reason",
-    "wall_seconds",
-    "steps",
-    "steps_growth",
-    "relax_time",
-    "results_version",
-    "git_commit",
-    "created_utc",
-)
 
 
 def read_row(path: Path) -> dict:

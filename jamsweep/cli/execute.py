@@ -48,10 +48,10 @@ class Invocation:
     def writes_to(self, directory: Path) -> None:
         """Tasks into `directory` from here on: a stop is told them through its stop file."""
         from jamsweep.campaign.stop import request_stop, stop_file
-        from jamsweep.sim.checkpoint import stop_requested
+        from jamsweep.sim.stopping import PROCESS
 
         self.stop_file = stop_file(directory, self.id)
-        if stop_requested():  # none is handed out then (cli.pool); said all the same
+        if PROCESS.requested:  # none is handed out then (cli.pool); said all the same
             request_stop(self.stop_file)
 
     def abandon(self) -> None:
@@ -77,17 +77,17 @@ def stop_on_signals() -> Iterator[Invocation]:
     import uuid
 
     from jamsweep.campaign.stop import clear_stop, request_stop
-    from jamsweep.sim.checkpoint import STOP, STOP_SIGNALS, begin_invocation
+    from jamsweep.sim.stopping import PROCESS, STOP_SIGNALS
 
     invocation = Invocation(uuid.uuid4().hex)
-    begin_invocation(invocation.id)  # an earlier command's stop in this process is not ours
+    PROCESS.begin(invocation.id)  # an earlier command's stop in this process is not ours
 
     def handler(signum, frame):
-        if STOP["requested"]:
+        if PROCESS.requested:
             if signum == signal.SIGINT:
                 raise KeyboardInterrupt
             return
-        STOP["requested"] = True
+        PROCESS.request()
         if invocation.over:
             return
         path = invocation.stop_file
@@ -217,13 +217,13 @@ def _execute_tasks(work, out, label, jobs, common, texts, backend, scheduler, sh
     )
 
     from jamsweep.cli.pool import task_rows
-    from jamsweep.sim.checkpoint import stop_requested
+    from jamsweep.sim.stopping import PROCESS
 
     work = sorted(work, key=lambda t: -t.cost())  # long first
     total = sum(len(t.specs) for t in work)
     n_jobs = min(jobs if jobs > 0 else (os.cpu_count() or 1), len(work))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # parallelism comes from the sweep
-    if not stop_requested():  # a stop while it compiles: nothing starts (cli.pool)
+    if not PROCESS.requested:  # a stop while it compiles: nothing starts (cli.pool)
         warm_numba_cache()
     rows: list = []
     columns = (

@@ -32,7 +32,8 @@ from pathlib import Path
 from jamsweep.campaign.stop import ignore_stop_signals
 from jamsweep.campaign.task import Options, RunRow, Status, Task
 from jamsweep.campaign.task.rows import STOPPED
-from jamsweep.sim.checkpoint import STOP_SIGNALS, checkpoint_path, stop_requested
+from jamsweep.sim.checkpoint import checkpoint_path
+from jamsweep.sim.stopping import PROCESS, STOP_SIGNALS
 
 Results = Iterator[list[RunRow]]
 
@@ -55,7 +56,7 @@ def task_rows(
 
     def handing_out() -> Iterator[Task]:
         for t in work:
-            if stop_requested():
+            if PROCESS.requested:
                 return
             handed.append(t)
             yield t
@@ -117,7 +118,7 @@ class PoolBroke(Exception):
         why = f"a worker process of the pool died ({named or type(err).__name__})"
         of_stop = bool(codes) and codes <= set(STOP_SIGNALS)  # loky's workers
         of_stop = of_stop or type(err).__name__ == "KilledWorker"  # dask's, in our group
-        return cls(why, stop_requested() and of_stop)
+        return cls(why, PROCESS.requested and of_stop)
 
 
 def signal_name(number: int) -> str:

@@ -29,7 +29,9 @@ from jamsweep._version import RESULTS_VERSION, provenance
 from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.scene import Scene, SceneResult
+from jamsweep.sim.progress import Series, Snapshots
+from jamsweep.sim.result import Measures, SceneResult, StateAttrs
+from jamsweep.sim.scene import Scene
 from jamsweep.sim.shared import bisect, jammed
 from jamsweep.sim.spec import RunSpec
 from jamsweep.sim.stops import FIRE_MAX_STEPS, FORCE_TOLERANCE, UNJAMMED
@@ -41,7 +43,6 @@ STOP_REASONS = {
     qs.PLATEAU: "plateau",
 }
 ORIGIN_FORMAT = 1
-SERIES = ("time", "kinetic_energy", "elastic_energy", "phi", "pressure", "contacts")
 
 
 def chain_id(spec: RunSpec) -> str:
@@ -217,7 +218,7 @@ def state(
         steps_growth=origin.start_growth_steps,
         steps_fire=m.steps,
         wall_seconds=time.perf_counter() - t0,
-        final=dict(
+        final=Measures(
             contacts=m.contacts,
             elastic_energy=m.energy,
             pressure=m.pressure,
@@ -226,7 +227,7 @@ def state(
             kinetic_energy_network=0.0,
             residual_force=m.residual,
         ),
-        extra=origin.attrs() | dict(phi=m.packing.phi, delta_phi=spec.delta_phi),
+        extra=StateAttrs(delta_phi=spec.delta_phi, phi=m.packing.phi, **origin.attrs()),
         extra_snapshots={"jamming_point": ({"box_length": jp.L, "phi": jp.phi}, jp.positions)},
     )
 
@@ -238,15 +239,15 @@ def _result(spec: RunSpec, **fields) -> SceneResult:
         spec=spec,
         message="",
         h=spec.h,
-        series={k: np.empty(0) for k in SERIES},
+        series=Series(),
         steps_growth=0,
         steps_relax=0,
         steps_fire=0,
         relax_time=0.0,
         rebuilds=0,
         wall_seconds=0.0,
-        final={},
-        snapshots=[],
+        final=None,
+        snapshots=Snapshots(),
         contact_times=spec.contact_times(),
         restitutions=spec.restitutions(),
     )
@@ -359,5 +360,5 @@ def failed(spec: RunSpec, err: SimulationFailure) -> SceneResult:
         growth_velocities=nan2,
         final_positions=nan2,
         final_velocities=nan2,
-        extra=dict(delta_phi=spec.delta_phi),
+        extra=StateAttrs(delta_phi=spec.delta_phi),
     )

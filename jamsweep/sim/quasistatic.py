@@ -28,6 +28,7 @@ import numpy as np
 from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.kernel import fire
 from jamsweep.sim.kernel.integrate import VX, VY
+from jamsweep.sim.kernel.records import FireNumerics, FireState
 from jamsweep.sim.state import State
 
 JAMMED = "jammed"
@@ -97,8 +98,11 @@ class Minimiser:
         called before each chunk and may raise (sim.errors.Interrupted) to stop there: a state
         at N = 16384 can take minutes, longer than a cluster's grace period after SIGTERM."""
         st = State.from_arrays(packing.positions, packing.diameters, packing.L, skin=self.skin)
-        st.pairs, st.shift, dx0, dy0 = fire.fire_prepare(*st.kernel_arrays(), st.L, self.skin)
-        state = np.array([self.dt_max / 10.0, fire.ALPHA_START, 0.0])
+        reference = st.fire_prepare(self.skin)
+        numerics = FireNumerics.of(
+            self.k_n, self.skin, self.dt_max, self.tolerance, self.energy_floor
+        )
+        state = FireState.of(self.dt_max / 10.0, fire.ALPHA_START)
         done, status, stop = 0, fire.FIRE_RUNNING, CAP
         energy = mean_f = fmax = 0.0
         contacts, flat = 0, 0
@@ -107,21 +111,13 @@ class Minimiser:
                 stop_check()
             n = min(self.chunk, self.max_steps - done)
             before = energy
-            (status, k, energy, mean_f, fmax, contacts, st.pairs, st.shift, dx0, dy0) = (
-                fire.fire_steps(
-                    *st.kernel_arrays(),
-                    dx0,
-                    dy0,
-                    st.L,
-                    self.k_n,
-                    self.skin,
-                    state,
-                    self.dt_max,
-                    n,
-                    self.tolerance,
-                    self.energy_floor,
-                    st.rebuilds,
-                )
+            out, reference = st.fire(numerics, state, reference, n)
+            state, k, status = out.state, out.steps, out.status
+            energy, mean_f, fmax, contacts = (
+                out.energy,
+                out.mean_contact_force,
+                out.max_force,
+                out.contacts,
             )
             done += k
             if status == fire.FIRE_NONFINITE:
@@ -133,7 +129,7 @@ class Minimiser:
             if flat >= 2:
                 stop = PLATEAU
                 break
-        fire.fold_displacements(st.x, st.y, st.P)
+        st.fold_displacements()
         st.P[VX] = 0.0
         st.P[VY] = 0.0
         stats = st.stats(1.0, self.k_n)
@@ -143,9 +139,9 @@ class Minimiser:
             verdict=JAMMED if stop != FLOOR and above_floor else UNJAMMED,
             stop=stop,
             steps=done,
-            energy=stats["elastic_energy"],
-            pressure=stats["pressure"],
-            max_overlap=stats["max_overlap"],
+            energy=stats.elastic_energy,
+            pressure=stats.pressure,
+            max_overlap=stats.max_overlap,
             residual=fmax / mean_f if mean_f > 0 else 0.0,
             contacts=contacts,
         )

@@ -6,7 +6,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.scene import Scene, SceneResult
+from jamsweep.sim.result import SceneResult
+from jamsweep.sim.scene import Scene
 from jamsweep.sim.shared import lazy_start
 from jamsweep.sim.spec import RunSpec
 

@@ -35,7 +35,8 @@ import numpy as np
 
 from jamsweep.sim import observables
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.scene import Scene, SceneResult
+from jamsweep.sim.result import SceneResult
+from jamsweep.sim.scene import Scene
 from jamsweep.sim.spec import RunSpec
 from jamsweep.sim.state import Start
 
@@ -66,11 +67,12 @@ class SharedPath:
         self.phi_end = phi_end
         self.checkpointer = checkpointer
         self.scene = Scene(self.spec_end)
-        resumed = checkpointer.resume(self.scene) if checkpointer is not None else None
-        self.resumed_at = None if resumed is None else self.scene.step
+        self.scene.checkpointer = checkpointer
+        resumed = self.scene.resume()
+        self.resumed_at = self.scene.resumed_at
         # raises SimulationFailure("init") if RSA fails
         self.live = resumed if resumed is not None else self.scene._make_state()
-        self.initial = self.scene.initial_positions
+        self.initial = self.scene.progress.initial_positions
         n = self.scene.n_growth
         every = self.spec_end.integration.check_interval
         self.save_every = max(every, math.ceil(n / max_saved)) if max_saved else 0
@@ -91,7 +93,8 @@ class SharedPath:
             if live and self.save_every and scene.step % self.save_every == 0:
                 self.saved[scene.step] = copy.deepcopy(st)
             if live and self.checkpointer is not None:
-                self.checkpointer.at_chunk_end(scene, st)  # may write, or stop: Interrupted
+                # may write, or stop: Interrupted
+                self.checkpointer.at_chunk_end(scene.spec, scene.progress, st, scene.wall_seconds)
 
     def state_at(self, step: int):
         """A copy of the path's state after `step` steps (growing the live path if needed)."""
@@ -101,7 +104,7 @@ class SharedPath:
         regrow = Scene(self.spec_end)
         below = [k for k in self.saved if k <= step]
         if below:
-            regrow.step = max(below)
+            regrow.progress.step = max(below)
             st = copy.deepcopy(self.saved[regrow.step])
         else:
             st = regrow._make_state()

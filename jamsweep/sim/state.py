@@ -7,39 +7,45 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from jamsweep.sim.kernel import contact, integrate, neighbors
+from jamsweep.sim.kernel import contact, fire, integrate, neighbors
 from jamsweep.sim.kernel.integrate import FX, FY, INV_MASS, MASS, VX, VY
+from jamsweep.sim.kernel.records import (
+    FireNumerics,
+    FireOutcome,
+    FireReference,
+    FireState,
+    MDNumerics,
+    Particles,
+    Verlet,
+)
+from jamsweep.sim.result import Measures
 
 
 @dataclass
 class State:
-    """Arrays of a running scene (kernel layout: sorted by cell, see kernel.integrate)."""
+    """Arrays of a running scene (kernel layout: sorted by cell, see kernel.integrate): the
+    kernels' Particles and Verlet records, with their arrays as attributes."""
 
-    x: np.ndarray
-    y: np.ndarray
-    R: np.ndarray  # final radii, l_u
-    P: np.ndarray  # (NROWS, N) velocities, forces, masses, ...
-    ids: np.ndarray  # particle id of each slot
-    L: float
-    xb: np.ndarray = field(init=False)
-    yb: np.ndarray = field(init=False)
-    nb_start: np.ndarray = field(init=False)  # Verlet list (kernel.neighbors)
-    pairs: np.ndarray = field(init=False)
-    shift: np.ndarray = field(init=False)
-    s_build: np.ndarray = field(init=False)
-    rebuilds: np.ndarray = field(init=False)
-    n_contacts: np.ndarray = field(init=False)
+    particles: Particles
+    verlet: Verlet
+    n_contacts: np.ndarray = field(init=False)  # per slot, filled by `stats`
 
     def __post_init__(self) -> None:
-        n = self.x.shape[0]
-        self.xb = np.empty(n)
-        self.yb = np.empty(n)
-        self.nb_start = np.zeros(n + 1, np.int64)
-        self.pairs = np.empty((2, 4 * n), np.uint32)
-        self.shift = np.empty((2, 4 * n), np.int8)
-        self.s_build = np.zeros(1)
-        self.rebuilds = np.zeros(1, np.int64)
-        self.n_contacts = np.zeros(n, np.int64)
+        self.n_contacts = np.zeros(self.particles.x.shape[0], np.int64)
+
+    @classmethod
+    def of(cls, x, y, R, P, ids, L: float) -> State:
+        """A state of these arrays, with room for a list (built by `rebuild`/`restore_list`)."""
+        n = x.shape[0]
+        particles = Particles(x, y, R, P, ids, np.empty(n), np.empty(n), float(L))
+        verlet = Verlet(
+            np.zeros(n + 1, np.int64),
+            np.empty((2, 4 * n), np.uint32),
+            np.empty((2, 4 * n), np.int8),
+            np.zeros(1),
+            np.zeros(1, np.int64),
+        )
+        return cls(particles, verlet)
 
     @classmethod
     def from_arrays(
@@ -59,16 +65,31 @@ class State:
         P[INV_MASS] = 1.0 / P[MASS]
         if velocities is not None:
             P[VX], P[VY] = velocities[:, 0], velocities[:, 1]
-        st = cls(
+        st = cls.of(
             x=np.array(positions[:, 0], float),
             y=np.array(positions[:, 1], float),
             R=0.5 * np.asarray(diameters, float),
             P=P,
             ids=np.arange(n, dtype=np.int64),
-            L=float(L),
+            L=L,
         )
         st.rebuild(s, skin)
         return st
+
+    # the records' arrays, read-only as attributes (a rebuild replaces `verlet`)
+    x = property(lambda self: self.particles.x)
+    y = property(lambda self: self.particles.y)
+    R = property(lambda self: self.particles.R)
+    P = property(lambda self: self.particles.P)
+    ids = property(lambda self: self.particles.ids)
+    xb = property(lambda self: self.particles.xb)
+    yb = property(lambda self: self.particles.yb)
+    L = property(lambda self: self.particles.L)
+    nb_start = property(lambda self: self.verlet.nb_start)
+    pairs = property(lambda self: self.verlet.pairs)
+    shift = property(lambda self: self.verlet.shift)
+    s_build = property(lambda self: self.verlet.s_build)
+    rebuilds = property(lambda self: self.verlet.rebuilds)
 
     @property
     def n(self) -> int:
@@ -95,65 +116,42 @@ class State:
             self.P[FY],
         )
 
-    def advance(
-        self,
-        n_steps: int,
-        h: float,
-        k_n: float,
-        eta_n: float,
-        skin: float = 0.2,
-        step0: int = 0,
-        n_growth: int = 0,
-        growth_rate: float = 0.04,
-        initial_fraction: float = 1.0,
-    ) -> tuple[int, int]:
-        """md_steps on this state (fixed diameters unless n_growth > 0).
-
-        Returns (status, steps done); see kernel.integrate.md_steps."""
-        status, done, self.pairs, self.shift = integrate.md_steps(
-            *self.kernel_arrays(),
-            self.s_build,
-            self.L,
-            k_n,
-            eta_n,
-            h,
-            skin,
-            step0,
-            n_steps,
-            n_growth,
-            growth_rate,
-            initial_fraction,
-            self.rebuilds,
+    def advance(self, numerics: MDNumerics, n_steps: int, step0: int = 0) -> tuple[int, int]:
+        """md_steps on this state. Returns (status, steps done); see kernel.integrate.md_steps."""
+        status, done, self.verlet = integrate.md_steps(
+            self.particles, self.verlet, numerics, step0, n_steps
         )
         return status, done
 
-    def kernel_arrays(self) -> tuple:
-        """The arrays every stepping kernel takes first, in its order (kernel.integrate)."""
-        return (
-            self.x,
-            self.y,
-            self.R,
-            self.P,
-            self.ids,
-            self.xb,
-            self.yb,
-            self.nb_start,
-            self.pairs,
-            self.shift,
+    def fire(
+        self, numerics: FireNumerics, state: FireState, reference: FireReference, n_steps: int
+    ) -> tuple[FireOutcome, FireReference]:
+        """fire_steps on this state. Returns (outcome, the reference separations now)."""
+        outcome, self.verlet, reference = fire.fire_steps(
+            self.particles, self.verlet, reference, numerics, state, n_steps
         )
+        return outcome, reference
 
-    def reference_separations(self) -> tuple[np.ndarray, np.ndarray]:
+    def fire_prepare(self, skin: float) -> FireReference:
+        """Fold FIRE's displacements into x, rebuild the list at s = 1; its reference."""
+        self.verlet, reference = fire.fire_prepare(self.particles, self.verlet, skin)
+        return reference
+
+    def fold_displacements(self) -> None:
+        fire.fold_displacements(self.x, self.y, self.P)
+
+    def reference_separations(self) -> FireReference:
         """FIRE's per-pair reference separations of the current list and positions."""
         dx0 = np.empty(self.pairs.shape[1])
         dy0 = np.empty(self.pairs.shape[1])
         contact.reference_separations(
             self.x, self.y, self.L, self.nb_start, self.pairs, self.shift, dx0, dy0
         )
-        return dx0, dy0
+        return FireReference(dx0, dy0)
 
     def restore_list(self, skin: float) -> None:
         """Rebuild the Verlet list from the stored build positions xb, yb (a checkpoint)."""
-        self.pairs, self.shift = neighbors.build_list(
+        pairs, shift = neighbors.build_list(
             self.xb,
             self.yb,
             self.R,
@@ -164,12 +162,13 @@ class State:
             self.pairs,
             self.shift,
         )
+        self.verlet = self.verlet._replace(pairs=pairs, shift=shift)
 
     def forces_by_id(self) -> np.ndarray:
         return np.stack([self.by_id(self.P[FX]), self.by_id(self.P[FY])], axis=1)
 
     def rebuild(self, s: float, skin: float) -> None:
-        self.pairs, self.shift = neighbors.rebuild(
+        pairs, shift = neighbors.rebuild(
             self.x,
             self.y,
             self.L,
@@ -184,10 +183,11 @@ class State:
             self.pairs,
             self.shift,
         )
+        self.verlet = self.verlet._replace(pairs=pairs, shift=shift)
         self.s_build[0] = s
         self.rebuilds[0] += 1
 
-    def stats(self, s: float, k_n: float) -> dict:
+    def stats(self, s: float, k_n: float) -> Measures:
         n_overlaps, energy, dmax, virial = contact.contact_stats(
             self.x,
             self.y,
@@ -202,7 +202,7 @@ class State:
         )
         k_all, k_net = integrate.kinetic_energy(self.P, s, self.n_contacts)
         n = self.n
-        return dict(
+        return Measures(
             contacts=n_overlaps,
             elastic_energy=energy / n,
             max_overlap=dmax,

@@ -27,17 +27,20 @@ class UnjammedWatch:
             ke_ceiling,
             window,
         )
-        self.since: float | None = None
 
-    def unjammed(self, t_relax: float, elastic: float, kinetic: float) -> bool:
+    def verdict(
+        self, since: float | None, t_relax: float, elastic: float, kinetic: float
+    ) -> tuple[bool, float | None]:
+        """(unjammed, the window's start now) given the window's start so far (None: no window
+        open). Pure: the open window is the scene's state (progress.DampedProgress), so a
+        checkpoint holds it."""
         gas_like = (
             t_relax >= self.min_time
             and kinetic <= self.ke_ceiling
             and elastic <= self.ratio * kinetic
         )
         if not gas_like:
-            self.since = None
-            return False
-        if self.since is None:
-            self.since = t_relax
-        return t_relax - self.since >= self.window
+            return False, None
+        if since is None:
+            since = t_relax
+        return t_relax - since >= self.window, since

@@ -143,7 +143,7 @@ def _runs_or_fails_cleanly(spec):
     assert res.status in ("complete", "failed"), res.status
     assert res.stop_reason
     if res.status == "complete":
-        assert all(np.isfinite(v) for v in res.final.values()), res.final
+        assert all(np.isfinite(v) for v in res.final.stored().values()), res.final
         scalars, _ = observables.compute(
             res.final_positions, res.diameters, res.box_length, spec.k_n
         )

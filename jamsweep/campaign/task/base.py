@@ -12,8 +12,8 @@ from typing import ClassVar
 from jamsweep.campaign.stop import exit_if_orphaned
 from jamsweep.campaign.task.guard import RUN_FILES, Guard, Options, Product
 from jamsweep.campaign.task.rows import RunRow
-from jamsweep.sim.checkpoint import begin_invocation, catch_stop_signals
 from jamsweep.sim.spec import RunSpec
+from jamsweep.sim.stopping import PROCESS, catch_stop_signals
 
 
 @dataclass
@@ -37,7 +37,7 @@ class Task(ABC):
         """Make and store every run of the task (resuming what an earlier invocation kept); one
         row per run. Never raises for a run's failure; stop signals stop it cleanly."""
         options = options or Options()
-        begin_invocation(options.invocation)
+        PROCESS.begin(options.invocation)
         in_worker = options.parent_pid is not None and os.getpid() != options.parent_pid
         try:
             with catch_stop_signals(keep=in_worker):

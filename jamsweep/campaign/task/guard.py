@@ -17,13 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from jamsweep.campaign.lock import run_lock
-from jamsweep.campaign.stop import StopWatch
 from jamsweep.campaign.store import StoreError, read_info, run_path, write_run
 from jamsweep.campaign.task.rows import STOPPED, RunRow, Status
 from jamsweep.files import remove_stale_temporaries
 from jamsweep.sim.checkpoint import Checkpointer
 from jamsweep.sim.errors import Interrupted
 from jamsweep.sim.spec import RunSpec
+from jamsweep.sim.stopping import StopWatch
 
 
 @dataclass(frozen=True)

@@ -59,7 +59,7 @@ class RunRow:
         return cls(
             run_id=spec.run_id,
             rho=spec.rho,
-            phi=res.extra.get("phi", spec.phi),
+            phi=res.phi,
             seed=spec.seed,
             status=status,
             stop_reason=reason,
@@ -67,8 +67,8 @@ class RunRow:
             steps=res.steps_growth + res.steps_relax + res.steps_fire,
             steps_growth=res.steps_growth,
             wall_seconds=round(res.wall_seconds, 3),
-            pressure=f.get("pressure"),
-            z_all=2 * f["contacts"] / spec.n_particles if "contacts" in f else None,
+            pressure=None if f is None else f.pressure,
+            z_all=None if f is None else 2 * f.contacts / spec.n_particles,
         )
 
     def line(self) -> str:

@@ -18,6 +18,7 @@ from numba import njit
 from jamsweep.sim.kernel.contact import elastic_forces_ref, reference_separations
 from jamsweep.sim.kernel.integrate import FX, FY, INV_MASS, UX, UY, VX, VY
 from jamsweep.sim.kernel.neighbors import rebuild
+from jamsweep.sim.kernel.records import FireOutcome, FireReference, FireState, Verlet
 
 N_MIN = 5
 F_INC = 1.1
@@ -45,49 +46,36 @@ def fold_displacements(x, y, P):
 
 
 @njit(cache=True)
-def fire_prepare(x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin):
+def fire_prepare(particles, verlet, skin):
     """Fold u into x, rebuild the list at s = 1 and compute its reference separations.
 
-    Returns (pairs, shift, dx0, dy0)."""
+    Returns (verlet, reference): the list may have been reallocated (the caller counts the
+    rebuild if it is one: the first at the start of a minimisation is not)."""
+    x, y, R, P, ids, xb, yb, L = particles
+    nb_start, pairs, shift, s_build, rebuilds = verlet
     fold_displacements(x, y, P)
     pairs, shift = rebuild(x, y, L, R, 1.0, skin, xb, yb, P, ids, nb_start, pairs, shift)
+    s_build[0] = 1.0
     dx0 = np.empty(pairs.shape[1], np.float64)
     dy0 = np.empty(pairs.shape[1], np.float64)
     reference_separations(x, y, L, nb_start, pairs, shift, dx0, dy0)
-    return pairs, shift, dx0, dy0
+    return Verlet(nb_start, pairs, shift, s_build, rebuilds), FireReference(dx0, dy0)
 
 
 @njit(cache=True, error_model="numpy")
-def fire_steps(
-    x,
-    y,
-    R,
-    P,
-    ids,
-    xb,
-    yb,
-    nb_start,
-    pairs,
-    shift,
-    dx0,
-    dy0,
-    L,
-    k_n,
-    skin,
-    fire_state,
-    dt_max,
-    n_steps,
-    tolerance,
-    energy_floor,
-    counters,
-):
+def fire_steps(particles, verlet, reference, numerics, state, n_steps):
     """Up to n_steps FIRE iterations at fixed diameters (s = 1), from state with u = 0 or as left.
 
-    fire_state: (3,) [dt, alpha, n_positive] (in/out). dx0/dy0 must match the current list
-    (from `fire_prepare`). Returns
-    (status, steps_done, energy, mean_contact_force, max_force, contacts, pairs, shift, dx0, dy0).
-    status: FIRE_CONVERGED when max|F_i| < tolerance * mean contact force, FIRE_UNJAMMED when no
-    contact is left or the elastic energy per particle / k_n < energy_floor."""
+    Records: kernel.records. `reference` must match the current list (from `fire_prepare`);
+    `state` is FIRE's adaptive step as the previous call left it. Returns
+    (FireOutcome, verlet, reference), the last two possibly rebuilt.
+    FireOutcome.status: FIRE_CONVERGED when max|F_i| < tolerance * mean contact force,
+    FIRE_UNJAMMED when no contact is left or the elastic energy per particle / k_n < energy_floor,
+    FIRE_NONFINITE on a blow-up, else FIRE_RUNNING (n_steps done)."""
+    x, y, R, P, ids, xb, yb, L = particles
+    nb_start, pairs, shift, s_build, counters = verlet
+    k_n, skin, dt_max, tolerance, energy_floor = numerics
+    dx0, dy0 = reference
     n = x.shape[0]
     vx = P[VX]
     vy = P[VY]
@@ -96,9 +84,9 @@ def fire_steps(
     ux = P[UX]
     uy = P[UY]
     inv_m = P[INV_MASS]
-    dt = fire_state[0]
-    alpha = fire_state[1]
-    n_pos = int(fire_state[2])
+    dt = state.dt
+    alpha = state.alpha
+    n_pos = state.n_positive
     energy, fsum, contacts = elastic_forces_ref(dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy)
     status = FIRE_RUNNING
     fmax = 0.0
@@ -158,18 +146,18 @@ def fire_steps(
             status = FIRE_NONFINITE
             break
         if rebuild_now:
-            pairs, shift, dx0, dy0 = fire_prepare(
-                x, y, R, P, ids, xb, yb, nb_start, pairs, shift, L, skin
+            rebuilt, ref = fire_prepare(
+                particles, Verlet(nb_start, pairs, shift, s_build, counters), skin
             )
+            pairs, shift = rebuilt.pairs, rebuilt.shift
+            dx0, dy0 = ref
             counters[0] += 1
         energy, fsum, contacts = elastic_forces_ref(
             dx0, dy0, ux, uy, R, k_n, nb_start, pairs, fx, fy
         )
-    fire_state[0] = dt
-    fire_state[1] = alpha
-    fire_state[2] = n_pos
     mean_f = fsum / contacts if contacts > 0 else 0.0
-    return status, done, energy, mean_f, fmax, contacts, pairs, shift, dx0, dy0
+    outcome = FireOutcome(status, done, energy, mean_f, fmax, contacts, FireState(dt, alpha, n_pos))
+    return outcome, Verlet(nb_start, pairs, shift, s_build, counters), FireReference(dx0, dy0)
 
 
 @njit(cache=True)

@@ -20,6 +20,7 @@ from numba import njit
 
 from jamsweep.sim.kernel.contact import pair_forces
 from jamsweep.sim.kernel.neighbors import rebuild
+from jamsweep.sim.kernel.records import Verlet
 
 # rows of the per-particle array P
 VX, VY, FX, FY, VPX, VPY, MASS, INV_MASS, UX, UY = range(10)
@@ -38,39 +39,18 @@ def growth_scale(step, n_growth, growth_rate, initial_fraction, h):
 
 
 @njit(cache=True, error_model="numpy")
-def md_steps(
-    x,
-    y,
-    R,
-    P,
-    ids,
-    xb,
-    yb,
-    nb_start,
-    pairs,
-    shift,
-    s_build,
-    L,
-    k_n,
-    eta_n,
-    h,
-    skin,
-    step0,
-    n_steps,
-    n_growth,
-    growth_rate,
-    initial_fraction,
-    counters,
-):
-    """Advance n_steps from step0. On entry and exit P[VX], P[VY] hold full-step velocities and
-    P[FX], P[FY] the forces of the current state.
+def md_steps(particles, verlet, numerics, step0, n_steps):
+    """Advance n_steps from step0 (records: kernel.records). On entry and exit P[VX], P[VY] hold
+    full-step velocities and P[FX], P[FY] the forces of the current state.
 
     Inside the chunk the two half kicks of consecutive steps are fused into the drift loop (same
     arithmetic, so the result does not depend on how a run is cut into chunks).
-    s_build: (1,) scale at the last list build (in/out); counters: (1,) rebuild count (in/out).
-    Returns (status, steps_done, pairs, shift); the list arrays may have been reallocated.
+    Returns (status, steps_done, verlet): the list arrays may have been reallocated.
     STATUS_NONFINITE: after steps_done steps a position was non-finite or had moved by more than
     L since the last list build (a blown-up integration); the state is then mid-step."""
+    x, y, R, P, ids, xb, yb, L = particles
+    nb_start, pairs, shift, s_build, counters = verlet
+    k_n, eta_n, h, skin, n_growth, growth_rate, initial_fraction = numerics
     n = x.shape[0]
     vx = P[VX]
     vy = P[VY]
@@ -119,7 +99,8 @@ def md_steps(
             if not (d2 < L2):  # NaN-safe: also catches non-finite positions
                 runaway = True
         if runaway:  # stop before any cell indexing
-            return STATUS_NONFINITE, step - step0 + 1, pairs, shift
+            verlet_now = Verlet(nb_start, pairs, shift, s_build, counters)
+            return STATUS_NONFINITE, step - step0 + 1, verlet_now
         # 2 max|disp| + 2 growth of R_max since the build >= skin: a contact could be missed
         if 2.0 * math.sqrt(d2max) + 2.0 * (s_new - s_build[0]) * rmax >= skin:
             pairs, shift = rebuild(x, y, L, R, s_new, skin, xb, yb, P, ids, nb_start, pairs, shift)
@@ -131,7 +112,7 @@ def md_steps(
     for i in range(n):
         vx[i] += c_end * fx[i] * inv_m[i]
         vy[i] += c_end * fy[i] * inv_m[i]
-    return STATUS_OK, n_steps, pairs, shift
+    return STATUS_OK, n_steps, Verlet(nb_start, pairs, shift, s_build, counters)
 
 
 @njit(cache=True)

@@ -1,0 +1,108 @@
+"""What a run gives: its outcome (SceneResult), the measures of its final state (Measures) and a
+quasistatic state's own attributes (StateAttrs), as typed records that the store writes
+(campaign.store, campaign.schema) and the campaign's rows read."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from jamsweep.sim.progress import Series, Snapshots
+from jamsweep.sim.spec import RunSpec
+
+
+@dataclass(frozen=True)
+class Measures:
+    """Measures of a state (store: the /final attributes); per particle where it says so."""
+
+    contacts: int  # overlapping pairs
+    elastic_energy: float  # per particle, m_u l_u^2 / t_u^2
+    max_overlap: float  # l_u
+    pressure: float  # static virial, m_u / t_u^2 (2D)
+    kinetic_energy: float  # per particle
+    kinetic_energy_network: float  # per particle, over particles with a contact
+    # after a FIRE minimisation: its own max|F_i| and mean contact force, and max|F_i| / mean
+    # contact force from the stored positions
+    fire_max_force: float | None = None
+    fire_mean_contact_force: float | None = None
+    residual_force: float | None = None
+
+    def stored(self) -> dict:
+        """The attributes written: the fields that have a value."""
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
+class StateAttrs:
+    """A quasistatic state's own root attributes (campaign.schema: "quasistatic only")."""
+
+    delta_phi: float
+    phi: float | None = None  # the state's own phi_J + delta_phi (None: the chain failed)
+    phi_j: float | None = None
+    phi_j_lo: float | None = None
+    phi_j_hi: float | None = None
+    phi_j_trials: int | None = None
+    start_phi: float | None = None
+    start_box_length: float | None = None
+    start_growth_steps: int | None = None
+    origin_seconds: float | None = None
+
+
+@dataclass
+class SceneResult:
+    """One run's outcome, as `run_scene` returns it and a run file stores it.
+
+    Lengths are in l_u (the large disk's diameter), times in t_u (docs/physics.md, units);
+    positions are (N, 2) arrays in a periodic box of side `box_length`.
+
+    Examples
+    --------
+    >>> import jamsweep
+    >>> cfg = jamsweep.parse_config(
+    ...     {"system": {"n_particles": 64}, "grid": {"rho": [1.4], "phi": [0.86], "seeds": [1]}}
+    ... )
+    >>> result = jamsweep.run_scene(jamsweep.expand_grid(cfg)[0])
+    >>> result.stop_reason, result.final.pressure > 0
+    ('force_tolerance', True)
+    """
+
+    spec: RunSpec
+    status: str  # "complete" or "failed"
+    stop_reason: str
+    message: str
+    box_length: float
+    h: float
+    initial_positions: np.ndarray  # (N, 2)
+    diameters: np.ndarray  # (N,) final diameters, l_u
+    growth_positions: np.ndarray  # (N, 2) at the end of growth
+    growth_velocities: np.ndarray
+    final_positions: np.ndarray
+    final_velocities: np.ndarray
+    series: Series  # sampled every record.series_interval
+    steps_growth: int
+    steps_relax: int
+    steps_fire: int
+    relax_time: float  # t_u of damped relaxation after growth
+    rebuilds: int
+    wall_seconds: float
+    final: Measures | None  # of the final state; None for a failed run
+    snapshots: Snapshots  # (time, positions, velocities) every record.snapshot_interval
+    contact_times: dict[str, float]  # t_c per pair type (ss, ls, ll), Eq. 5
+    restitutions: dict[str, float]  # e per pair type, Eq. 6
+    extra: StateAttrs | None = None  # a quasistatic state's own root attributes
+    # named extra snapshots {name: (attributes, positions)}
+    extra_snapshots: dict = field(default_factory=dict)
+
+    @property
+    def phi(self) -> float:
+        """The run's area fraction: the spec's, or a quasistatic state's own."""
+        own = None if self.extra is None else self.extra.phi
+        return self.spec.phi if own is None else own
+
+
+def final_phi(result: SceneResult) -> float:
+    """Area fraction of the final diameters in the box: pi sum (d/2)^2 / L^2."""
+    return float(math.pi * np.sum((0.5 * result.diameters) ** 2) / result.box_length**2)
