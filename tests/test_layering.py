@@ -18,7 +18,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "jamsweep"
 WINGS = ["base", "sim", "campaign", "analysis", "bench", "cli"]
 BASE = {"jamsweep._version", "jamsweep.files"}
-KERNEL_ALLOWED = {"numpy", "numba", "math", "jamsweep.sim.kernel"}
+# typing: the NamedTuple records the kernels take (kernel/records.py)
+KERNEL_ALLOWED = {"numpy", "numba", "math", "typing", "jamsweep.sim.kernel"}
 # the cache stamp (kernel/cache.py) hashes the kernel sources: it reads files, it computes nothing
 CACHE_ALLOWED = KERNEL_ALLOWED | {"hashlib", "os", "__future__"}
 

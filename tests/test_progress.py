@@ -22,8 +22,12 @@ def filled(cls, rng, depth=""):
             values[f.name] = filled(kind, rng, depth + f.name + ".")
         elif kind is np.ndarray:
             values[f.name] = rng.random((5, 2))
-        elif kind is list:
+        elif kind is list and f.name in ("positions", "velocities"):  # Snapshots
             values[f.name] = [rng.random((5, 2)) for _ in range(3)]
+        elif kind is list:  # a series of scalars: contacts are counts
+            values[f.name] = [
+                int(k) if f.name == "contacts" else float(rng.random()) for k in range(3)
+            ]
         elif kind is FireState:
             values[f.name] = FireState.of(rng.random(), rng.random(), 7)
         elif kind is str:
@@ -51,7 +55,8 @@ def same(a, b) -> bool:
             same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
         )
     if isinstance(a, list | np.ndarray):
-        return np.array_equal(np.asarray(a), np.asarray(b))
+        a, b = np.asarray(a), np.asarray(b)
+        return a.dtype == b.dtype and np.array_equal(a, b)
     return type(a) is type(b) and a == b
 
 

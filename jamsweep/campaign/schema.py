@@ -27,7 +27,7 @@ SCHEMA_VERSION = 1
 class Source(NamedTuple):
     """What one run file is written from."""
 
-    result: Any  # sim.scene.SceneResult
+    result: Any  # sim.result.SceneResult
     config_yaml: str
     provenance: dict  # jamsweep._version.provenance()
     versions: dict  # of the libraries that wrote it (store: h5py's)

@@ -26,7 +26,6 @@ from jamsweep.campaign.schema import SCHEMA_VERSION, SERIES, TABLE_ATTRS, Source
 from jamsweep.files import write_bytes_atomic
 from jamsweep.sim.spec import RunSpec
 
-__all__ = ["SCHEMA_VERSION", "TABLE_ATTRS"]  # stated in campaign.schema, used from here too
 RUNS = "runs"
 
 

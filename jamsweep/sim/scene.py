@@ -129,6 +129,7 @@ class Scene:
         start = self.start() if callable(self.start) else self.start
         p.diameters = final_diameters(spec)
         p.initial_positions = start.initial_positions
+        p.growth.steps = start.growth_steps  # the path's, even if the state below fails
         st = State.from_arrays(
             start.positions,
             p.diameters,
@@ -138,12 +139,12 @@ class Scene:
         )
         st.compute_forces(1.0, spec.k_n, spec.eta_n)
         p.step = self.n_growth
-        self._end_growth(st, steps=start.growth_steps)
+        self._end_growth(st)
         return st
 
-    def _end_growth(self, st: State, steps: int | None = None) -> None:
+    def _end_growth(self, st: State) -> None:
         g = self.progress.growth
-        g.steps, g.end_positions, g.end_velocities = steps, st.positions(), st.velocities()
+        g.end_positions, g.end_velocities = st.positions(), st.velocities()
         self.progress.phase = "fire" if self.spec.relax.method == "fire" else "damped"
 
     def scale(self, step: int) -> float:

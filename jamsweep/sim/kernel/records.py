@@ -6,8 +6,6 @@ fixed in type here so that a kernel compiles once whatever the caller passes (an
 numpy float) and its machine code does not depend on it.
 """
 
-from __future__ import annotations
-
 from typing import NamedTuple
 
 import numpy as np
