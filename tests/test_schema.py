@@ -4,6 +4,7 @@ table's columns and docs/hdf5.md all follow that table."""
 from __future__ import annotations
 
 import dataclasses
+import typing
 from pathlib import Path
 
 import h5py
@@ -14,7 +15,7 @@ from conftest import make_spec
 from jamsweep.campaign import schema
 from jamsweep.campaign.store import RunInfo, read_info, read_row, write_run
 from jamsweep.sim.progress import Series
-from jamsweep.sim.result import StateAttrs
+from jamsweep.sim.result import Measures, StateAttrs
 from jamsweep.sim.run import run_scene
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "hdf5.md"
@@ -31,7 +32,7 @@ def run_file(tmp_path_factory):
 def test_the_page_shows_the_table():
     """Regenerate with `python -m jamsweep.campaign.schema docs/hdf5.md`."""
     page = DOCS.read_text()
-    assert schema.with_root_table(page) == page
+    assert schema.with_generated_tables(page) == page
 
 
 def test_a_run_file_holds_what_the_table_states_with_its_types(run_file):
@@ -43,6 +44,16 @@ def test_a_run_file_holds_what_the_table_states_with_its_types(run_file):
     assert set(schema.BY_NAME) - set(attrs) == others
     for name, value in attrs.items():
         assert isinstance(value, KINDS[schema.BY_NAME[name].kind]), name
+
+
+def test_the_final_attributes_are_the_fields_of_measures(run_file):
+    """A FIRE-relaxed run (the default hybrid) has every field of result.Measures."""
+    with h5py.File(run_file) as f:
+        attrs = dict(f["final"].attrs)
+    hints = typing.get_type_hints(Measures)
+    assert list(attrs) == sorted(f.name for f in dataclasses.fields(Measures))
+    for name, value in attrs.items():
+        assert isinstance(value, KINDS["int" if hints[name] is int else "float"]), name
 
 
 def test_the_run_table_row_is_the_tables_columns(run_file):

@@ -1,7 +1,8 @@
 """The run file's root attributes and series, stated once: this table drives what store.write_run
 writes, which of them are the run table's columns (store.read_row, reduce, --where), and the
-tables of docs/hdf5.md (generated from it: `python -m jamsweep.campaign.schema docs/hdf5.md`;
-tests/test_schema.py fails when the page and the table differ).
+tables of docs/hdf5.md (generated from it, and the /final attributes' from sim.result.Measures:
+`python -m jamsweep.campaign.schema docs/hdf5.md`; tests/test_schema.py fails when the page
+and the tables differ).
 
 Adding a field is adding a row here (and a bump of nothing: a new field keeps schema 1). A value
 of None is not written (the field belongs to another protocol). Old files, which lack the
@@ -10,11 +11,13 @@ fields added since, still read: readers take what is there.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import platform
 import re
 import socket
 import sys
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -284,18 +287,36 @@ def _joined(values: list[str]) -> str:
     return values[0] if len(set(values)) == 1 else ", ".join(values)
 
 
-BEGIN = "<!-- root attributes: generated from jamsweep/campaign/schema.py -->"
+def final_table_markdown() -> str:
+    """The table of the /final attributes, from the fields of sim.result.Measures."""
+    from jamsweep.sim.result import Measures
+
+    hints = typing.get_type_hints(Measures)
+    lines = ["| name | type | units | meaning |", "|---|---|---|---|"]
+    for f in dataclasses.fields(Measures):
+        kind = "int" if hints[f.name] is int else "float"
+        lines.append(f"| `{f.name}` | {kind} | {f.metadata['units']} | {f.metadata['meaning']} |")
+    return "\n".join(lines)
+
+
+TABLES = {"root attributes": root_table_markdown, "/final attributes": final_table_markdown}
 END = "<!-- end of generated table -->"
 
 
-def with_root_table(page: str) -> str:
-    """The page with its generated table made current (between BEGIN and END)."""
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(page):
-        raise ValueError(f"no {BEGIN} ... {END} section in the page")
-    return pattern.sub(lambda m: f"{BEGIN}\n{root_table_markdown()}\n{END}", page)
+def begin(name: str) -> str:
+    return f"<!-- {name}: generated from jamsweep/campaign/schema.py -->"
+
+
+def with_generated_tables(page: str) -> str:
+    """The page with each generated table made current (between its begin marker and END)."""
+    for name, table in TABLES.items():
+        pattern = re.compile(re.escape(begin(name)) + ".*?" + re.escape(END), re.S)
+        if not pattern.search(page):
+            raise ValueError(f"no {begin(name)} ... {END} section in the page")
+        page = pattern.sub(lambda m, n=name, t=table: f"{begin(n)}\n{t()}\n{END}", page)
+    return page
 
 
 if __name__ == "__main__":  # python -m jamsweep.campaign.schema docs/hdf5.md
     page = Path(sys.argv[1])
-    page.write_text(with_root_table(page.read_text()))
+    page.write_text(with_generated_tables(page.read_text()))

@@ -14,21 +14,37 @@ from jamsweep.sim.progress import Series, Snapshots
 from jamsweep.sim.spec import RunSpec
 
 
+def _about(units: str, meaning: str) -> dict:
+    """A field's units and meaning, for the docs (campaign.schema writes docs/hdf5.md's table)."""
+    return {"units": units, "meaning": meaning}
+
+
 @dataclass(frozen=True)
 class Measures:
-    """Measures of a state (store: the /final attributes); per particle where it says so."""
+    """Measures of a state (store: the /final attributes)."""
 
-    contacts: int  # overlapping pairs
-    elastic_energy: float  # per particle, m_u l_u^2 / t_u^2
-    max_overlap: float  # l_u
-    pressure: float  # static virial, m_u / t_u^2 (2D)
-    kinetic_energy: float  # per particle
-    kinetic_energy_network: float  # per particle, over particles with a contact
-    # after a FIRE minimisation: its own max|F_i| and mean contact force, and max|F_i| / mean
-    # contact force from the stored positions
-    fire_max_force: float | None = None
-    fire_mean_contact_force: float | None = None
-    residual_force: float | None = None
+    contacts: int = field(metadata=_about("", "overlapping pairs"))
+    elastic_energy: float = field(metadata=_about("m_u l_u²/t_u²", "Σ k_n δ²/2, per particle"))
+    max_overlap: float = field(metadata=_about("l_u", "largest overlap δ"))
+    pressure: float = field(metadata=_about("m_u/t_u²", "static virial, Σ r_ij k_n δ_ij / 2L²"))
+    kinetic_energy: float = field(metadata=_about("m_u l_u²/t_u²", "K, per particle"))
+    kinetic_energy_network: float = field(
+        metadata=_about("m_u l_u²/t_u²", "K of the particles with a contact, per particle")
+    )
+    fire_max_force: float | None = field(
+        default=None, metadata=_about("m_u l_u/t_u²", "after FIRE: its largest force, max_i ‖F_i‖")
+    )
+    fire_mean_contact_force: float | None = field(
+        default=None, metadata=_about("m_u l_u/t_u²", "after FIRE: its mean contact force")
+    )
+    residual_force: float | None = field(
+        default=None,
+        metadata=_about(
+            "1",
+            "after FIRE: max_i ‖F_i‖ / mean contact force (a run's from the stored positions, a "
+            "quasistatic state's in FIRE's coordinates)",
+        ),
+    )
 
     def stored(self) -> dict:
         """The attributes written: the fields that have a value."""
