@@ -13,9 +13,11 @@ from __future__ import annotations
 import os
 import signal
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+from jamsweep.sim.errors import Interrupted
 
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
 LOOK_EVERY = 0.1  # s between looks at the stop file: a stat on a shared file system is not free
@@ -111,3 +113,19 @@ class StopWatch:
             self.next_look = now + LOOK_EVERY
             self.seen = self.process.orphaned() or (self.path is not None and self.path.exists())
         return self.seen
+
+
+class StopCheck:
+    """A stop for long work that has no scene chunk ends (a chain's origin and its states):
+    called between its steps, it raises Interrupted (nothing kept) once `watch` says stop or
+    the wall-time `deadline` (a time.time() value) has passed."""
+
+    def __init__(self, watch: Callable[[], bool], deadline: float | None, message: str):
+        self.watch, self.deadline, self.message = watch, deadline, message
+
+    def stopping(self) -> bool:
+        return self.watch() or (self.deadline is not None and time.time() >= self.deadline)
+
+    def __call__(self) -> None:
+        if self.stopping():
+            raise Interrupted(self.message, kept=False)

@@ -11,7 +11,6 @@ bad run never stops the others. Signal handlers are installed per task (task.Tas
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +22,7 @@ from jamsweep.files import remove_stale_temporaries
 from jamsweep.sim.checkpoint import Checkpointer
 from jamsweep.sim.errors import Interrupted
 from jamsweep.sim.spec import RunSpec
-from jamsweep.sim.stopping import StopWatch
+from jamsweep.sim.stopping import StopCheck, StopWatch
 
 
 @dataclass(frozen=True)
@@ -122,18 +121,16 @@ class Guard:
         self.options = options
         self.product = product
         self.stop_seen = StopWatch(options.stop_file)
+        # for long work between its steps (a chain's origin and states), handed to the sim
+        self.stop_check = StopCheck(
+            self.stop_seen,
+            options.deadline,
+            "stopped within a chain (its origin or a state): made again on resume",
+        )
 
     def stopping(self) -> bool:
         """The invocation is told to stop, or its wall-time budget is used up."""
-        deadline = self.options.deadline
-        return self.stop_seen() or (deadline is not None and time.time() >= deadline)
-
-    def stop_check(self) -> None:
-        """Raise Interrupted (nothing kept) on a stop: for long work between its steps."""
-        if self.stopping():
-            raise Interrupted(
-                "stopped within a chain (its origin or a state): made again on resume", kept=False
-            )
+        return self.stop_check.stopping()
 
     def checkpointer(self, path: Path) -> Checkpointer:
         """A restart point at `path`, its stale temporaries gone (removed first under force)."""
