@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import figures_draw_on_given_axes, make_spec
+from test_schema import datasets_follow_the_table
 
 from jamsweep.campaign.task import make_tasks
 from jamsweep.sim import observables
@@ -255,6 +256,10 @@ def test_a_quasistatic_campaign_writes_jammed_states_at_their_delta_phi(campaign
         assert 0 < a["phi_j_hi"] - a["phi_j"] <= (q.marginal + 1) * q.resolution
         assert data["observables@attrs"]["jammed"] == 1, spec.delta_phi
         assert data["final@attrs"]["residual_force"] < 1.01 * spec.quasistatic.force_tolerance
+        jp = data["snapshots/jamming_point@attrs"]
+        assert jp["phi"] == a["phi_j_hi"] and jp["box_length"] > a["box_length"]
+    seen = datasets_follow_the_table(run_path(out, specs[0].run_id))
+    assert "snapshots/jamming_point/positions" in seen
 
 
 def test_a_quasistatic_state_exports_each_frame_in_its_own_box(campaign, tmp_path):

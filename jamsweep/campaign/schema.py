@@ -1,8 +1,8 @@
-"""The run file's root attributes and series, stated once: this table drives what store.write_run
-writes, which of them are the run table's columns (store.read_row, reduce, --where), and the
-tables of docs/hdf5.md (generated from it, and the /final attributes' from sim.result.Measures:
-`python -m jamsweep.campaign.schema docs/hdf5.md`; tests/test_schema.py fails when the page
-and the tables differ).
+"""The run file's root attributes, stated once: this table drives what store.write_run writes,
+which of them are the run table's columns (store.read_row, reduce, --where), and the tables of
+docs/hdf5.md (generated from it, the groups and datasets' from campaign.datasets and the /final
+attributes' from sim.result.Measures: `python -m jamsweep.campaign.schema docs/hdf5.md`;
+tests/test_schema.py fails when the page and the tables differ).
 
 Adding a field is adding a row here (and a bump of nothing: a new field keeps schema 1). A value
 of None is not written (the field belongs to another protocol). Old files, which lack the
@@ -23,6 +23,8 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, NamedTuple
+
+from jamsweep.campaign.datasets import datasets_table_markdown
 
 SCHEMA_VERSION = 1
 
@@ -248,15 +250,12 @@ ROOT: tuple[Attr, ...] = (
 BY_NAME = {a.name: a for a in ROOT}
 TABLE_ATTRS = tuple(a.name for a in ROOT if a.table)
 
-# /series: name -> (units, meaning); sampled every record.series_interval
-SERIES: dict[str, tuple[str, str]] = {
-    "time": ("t_u", "sampling times (every `record.series_interval`, rounded to check intervals)"),
-    "kinetic_energy": ("m_u l_u^2/t_u^2 per particle", "K_p, per particle"),
-    "elastic_energy": ("m_u l_u^2/t_u^2 per particle", "Σ k_n δ²/2 per particle"),
-    "phi": ("1", "φ(t)"),
-    "pressure": ("m_u/t_u^2 (2D)", "elastic virial pressure"),
-    "contacts": ("pairs", "overlapping pairs"),
-}
+
+def final_column(name: str) -> str:
+    """The run table's column of a /final attribute: `final_<name>`, since /observables has
+    scalars of the same names (pressure, max_overlap, elastic_energy) computed by its own
+    definitions (docs/reduce.md)."""
+    return f"final_{name}"
 
 
 def root_values(source: Source) -> dict[str, Any]:
@@ -287,6 +286,11 @@ def _joined(values: list[str]) -> str:
     return values[0] if len(set(values)) == 1 else ", ".join(values)
 
 
+def measure_kind(hint) -> str:
+    """'int' or 'float': the type of a Measures field in the file (int | None: int)."""
+    return "int" if hint is int or int in typing.get_args(hint) else "float"
+
+
 def final_table_markdown() -> str:
     """The table of the /final attributes, from the fields of sim.result.Measures."""
     from jamsweep.sim.result import Measures
@@ -294,12 +298,16 @@ def final_table_markdown() -> str:
     hints = typing.get_type_hints(Measures)
     lines = ["| name | type | units | meaning |", "|---|---|---|---|"]
     for f in dataclasses.fields(Measures):
-        kind = "int" if hints[f.name] is int else "float"
+        kind = measure_kind(hints[f.name])
         lines.append(f"| `{f.name}` | {kind} | {f.metadata['units']} | {f.metadata['meaning']} |")
     return "\n".join(lines)
 
 
-TABLES = {"root attributes": root_table_markdown, "/final attributes": final_table_markdown}
+TABLES = {
+    "root attributes": root_table_markdown,
+    "groups and datasets": datasets_table_markdown,
+    "/final attributes": final_table_markdown,
+}
 END = "<!-- end of generated table -->"
 
 

@@ -22,7 +22,14 @@ import numba
 import numpy as np
 
 from jamsweep._version import provenance
-from jamsweep.campaign.schema import SCHEMA_VERSION, SERIES, TABLE_ATTRS, Source, root_values
+from jamsweep.campaign.datasets import attributes
+from jamsweep.campaign.schema import (
+    SCHEMA_VERSION,
+    TABLE_ATTRS,
+    Source,
+    final_column,
+    root_values,
+)
 from jamsweep.files import write_bytes_atomic
 from jamsweep.sim.spec import RunSpec
 
@@ -43,6 +50,14 @@ def _dataset(group: h5py.Group, name: str, data, units: str, meaning: str) -> No
     ds.attrs["meaning"] = meaning
 
 
+def _put(f: h5py.File, row: str, data, **fields) -> h5py.Dataset:
+    """The dataset of `row` of campaign.datasets (its fields filled in), with its units and
+    meaning."""
+    name, units, meaning = attributes(row, **fields)
+    _dataset(f, name, data, units, meaning)
+    return f[name]
+
+
 def write_run(
     directory: Path, result, config_yaml: str = "", observables: tuple[dict, dict] | None = None
 ) -> Path:
@@ -54,7 +69,7 @@ def write_run(
     with h5py.File(image, "w") as f:
         _write_contents(f, result, config_yaml)
         if observables is not None:
-            _write_observables(f["observables"], *observables)
+            _write_observables(f, *observables)
     write_bytes_atomic(final, image.getbuffer())
     return final
 
@@ -64,48 +79,42 @@ def _write_contents(f: h5py.File, result, config_yaml: str) -> None:
     versions = {"numpy": np.__version__, "numba": numba.__version__, "h5py": h5py.__version__}
     f.attrs.update(root_values(Source(result, config_yaml, provenance(), versions)))
 
-    g = f.create_group("initial")
-    _dataset(g, "positions", result.initial_positions, "l_u", "positions at t = 0, id order")
-    _dataset(g, "diameters", result.diameters * spec.initial_fraction, "l_u", "sigma_i(0)")
-    g = f.create_group("final")
-    _dataset(g, "positions", result.final_positions, "l_u", "static state, wrapped into [0, L)")
-    _dataset(g, "velocities", result.final_velocities, "l_u/t_u", "velocities of the final state")
-    _dataset(g, "diameters", result.diameters, "l_u", "sigma_i(t_0): 1 (large) or 1/rho (small)")
+    _put(f, "initial/positions", result.initial_positions)
+    _put(f, "initial/diameters", result.diameters * spec.initial_fraction)
+    _put(f, "final/positions", result.final_positions)
+    _put(f, "final/velocities", result.final_velocities)
+    _put(f, "final/diameters", result.diameters)
     if result.final is not None:
-        g.attrs.update(result.final.stored())
-    g = f.create_group("series")
+        f["final"].attrs.update(result.final.stored())
+    f.create_group("series")  # empty for a quasistatic state
     for key, val in result.series.arrays().items():
-        _dataset(g, key, val, SERIES[key][0], f"{key} sampled every {spec.series_interval} t_u")
+        _put(f, f"series/{key}", val, interval=spec.series_interval)
     g = f.create_group("snapshots/growth_end")
     g.attrs["time"] = result.steps_growth * result.h
-    _dataset(g, "positions", result.growth_positions, "l_u", "state at the end of growth")
-    _dataset(g, "velocities", result.growth_velocities, "l_u/t_u", "state at the end of growth")
-    for name, (attrs, pos) in result.extra_snapshots.items():
-        g = f.create_group(f"snapshots/{name}")
-        g.attrs.update(attrs)
-        _dataset(g, "positions", pos, "l_u", f"{name} state, wrapped into [0, L)")
+    _put(f, "snapshots/growth_end/positions", result.growth_positions)
+    _put(f, "snapshots/growth_end/velocities", result.growth_velocities)
+    if (jp := result.jamming_point) is not None:
+        g = f.create_group("snapshots/jamming_point")
+        g.attrs.update({"box_length": jp.box_length, "phi": jp.phi})
+        _put(f, "snapshots/jamming_point/positions", jp.positions)
     for k, (t, pos, vel) in enumerate(result.snapshots):
         g = f.create_group(f"snapshots/{k}")
         g.attrs["time"] = t
-        _dataset(g, "positions", pos, "l_u", f"snapshot {k}, wrapped into [0, L)")
-        _dataset(g, "velocities", vel, "l_u/t_u", f"snapshot {k}")
+        _put(f, "snapshots/{k}/positions", pos, k=k)
+        _put(f, "snapshots/{k}/velocities", vel, k=k)
     f.create_group("observables")  # filled by the analysis step
 
 
-def _write_observables(g: h5py.Group, scalars: dict, arrays: dict) -> None:
+def _write_observables(f: h5py.File, scalars: dict, arrays: dict) -> None:
     from jamsweep.sim.observables import SCALARS
 
+    g = f["observables"]
     for key, val in scalars.items():
         g.attrs[key] = val
         if key in SCALARS:
             g.attrs[f"{key}.units"] = SCALARS[key][0]
-    meaning = {
-        "forces": ("m_u l_u/t_u^2", "contact forces k_n delta of the non-rattler network"),
-        "gxi/edges": ("1", "bin edges in xi = |x_ij| / (r_i + r_j)"),
-        "gxi/values": ("1", "g(xi), per-pair-type ideal-gas normalised"),
-    }
     for key, val in arrays.items():
-        _dataset(g, key, val, *meaning[key])
+        _put(f, f"observables/{key}", val)
 
 
 @dataclass(frozen=True)
@@ -160,15 +169,15 @@ def read_info(path: Path) -> RunInfo:
 
 
 def read_row(path: Path) -> dict:
-    """One row of the tidy run table: root parameters, /final measures (prefixed final_) and
-    /observables scalars. Reads attributes only."""
+    """One row of the tidy run table: root parameters (schema.TABLE_ATTRS), /final measures
+    (schema.final_column) and /observables scalars. Reads attributes only."""
     try:
         with h5py.File(path, "r") as f:  # one open per file: reduce reads thousands
             _check_schema(f.attrs, path)
             row = {k: _plain(f.attrs[k]) for k in TABLE_ATTRS if k in f.attrs}
             row.setdefault("protocol", "independent")  # files from before shared growth
             row.setdefault("results_version", 1)  # files from before results versions
-            row |= {f"final_{k}": _plain(v) for k, v in f["final"].attrs.items()}
+            row |= {final_column(k): _plain(v) for k, v in f["final"].attrs.items()}
             obs = f["observables"].attrs
             row |= {k: _plain(v) for k, v in obs.items() if not k.endswith(".units")}
     except (OSError, KeyError, ValueError) as err:

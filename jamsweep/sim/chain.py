@@ -30,7 +30,7 @@ from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.progress import Series, Snapshots
-from jamsweep.sim.result import Measures, SceneResult, StateAttrs
+from jamsweep.sim.result import JammingPoint, Measures, SceneResult, StateAttrs
 from jamsweep.sim.scene import Scene
 from jamsweep.sim.shared import bisect, jammed
 from jamsweep.sim.spec import RunSpec
@@ -228,7 +228,7 @@ def state(
             residual_force=m.residual,
         ),
         extra=StateAttrs(delta_phi=spec.delta_phi, phi=m.packing.phi, **origin.attrs()),
-        extra_snapshots={"jamming_point": ({"box_length": jp.L, "phi": jp.phi}, jp.positions)},
+        jamming_point=JammingPoint(jp.positions, box_length=jp.L, phi=jp.phi),
     )
 
 

@@ -28,7 +28,7 @@ class Series:
     elastic_energy: list = field(default_factory=list)  # per particle
     phi: list = field(default_factory=list)
     pressure: list = field(default_factory=list)
-    contacts: list = field(default_factory=list)
+    contacts: list = field(default_factory=list, metadata={"dtype": np.int64})
 
     def append(self, time: float, phi: float, measures) -> None:
         """One sample: the time, phi and a result.Measures of the state."""
@@ -38,7 +38,12 @@ class Series:
             getattr(self, key).append(getattr(measures, key))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+        """The series as arrays of their stored dtypes (an empty one too: a quasistatic state's
+        or a shared-growth branch's)."""
+        return {
+            f.name: np.asarray(getattr(self, f.name), dtype=f.metadata.get("dtype", np.float64))
+            for f in dataclasses.fields(self)
+        }
 
 
 @dataclass

@@ -67,6 +67,15 @@ class StateAttrs:
     origin_seconds: float | None = None
 
 
+@dataclass(frozen=True)
+class JammingPoint:
+    """The minimum at phi_j_hi that a quasistatic chain is compressed from (its box and phi)."""
+
+    positions: np.ndarray  # (N, 2), wrapped into [0, L)
+    box_length: float
+    phi: float
+
+
 @dataclass
 class SceneResult:
     """One run's outcome, as `run_scene` returns it and a run file stores it.
@@ -109,8 +118,7 @@ class SceneResult:
     contact_times: dict[str, float]  # t_c per pair type (ss, ls, ll), Eq. 5
     restitutions: dict[str, float]  # e per pair type, Eq. 6
     extra: StateAttrs | None = None  # a quasistatic state's own root attributes
-    # named extra snapshots {name: (attributes, positions)}
-    extra_snapshots: dict = field(default_factory=dict)
+    jamming_point: JammingPoint | None = None  # a quasistatic state's chain's
 
     @property
     def phi(self) -> float:
