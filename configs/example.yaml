@@ -66,3 +66,7 @@ quasistatic:                    # protocol: quasistatic (docs/protocol.md)
   marginal: 2.0                 # balanced within this many resolutions of p = 0: not jammed
   force_tolerance: 1.0e-6       # each state: max|F_i| / mean contact force
   max_steps: 2000000            # FIRE steps per state
+  finish: fire                  # fire: FIRE's balance; newton: then Newton to finish_tolerance and a
+                                # stability check, saddles stepped off (docs/protocol.md)
+  finish_tolerance: 1.0e-12     # newton: max|F_i| / mean contact force
+  max_escapes: 5                # newton: saddles stepped off before the state is failed

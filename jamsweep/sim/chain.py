@@ -29,6 +29,7 @@ from jamsweep._version import RESULTS_VERSION, provenance
 from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
+from jamsweep.sim.finish import verified_minimum
 from jamsweep.sim.progress import Series, Snapshots
 from jamsweep.sim.result import JammingPoint, Measures, SceneResult, StateAttrs
 from jamsweep.sim.scene import Scene
@@ -202,6 +203,10 @@ def state(
     below = origin.jamming_point if below is None else below
     t0 = time.perf_counter()
     m = minimise(below.at(origin.phi_j + spec.delta_phi), stop_check)
+    q = spec.quasistatic
+    if q.finish == "newton":
+        m = verified_minimum(minimise, m, q.finish_tolerance, q.max_escapes, stop_check)
+    v = m.verified
     jp = origin.jamming_point
     zeros = np.zeros((spec.n_particles, 2))
     return _result(
@@ -226,6 +231,9 @@ def state(
             kinetic_energy=0.0,
             kinetic_energy_network=0.0,
             residual_force=m.residual,
+            newton_iterations=None if v is None else v.newton_iterations,
+            escapes=None if v is None else v.escapes,
+            lowest_eigenvalue=None if v is None else v.lowest_eigenvalue,
         ),
         extra=StateAttrs(delta_phi=spec.delta_phi, phi=m.packing.phi, **origin.attrs()),
         jamming_point=JammingPoint(jp.positions, box_length=jp.L, phi=jp.phi),

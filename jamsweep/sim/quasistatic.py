@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -71,8 +72,9 @@ class Minimum:
     energy: float  # elastic energy per particle
     pressure: float
     max_overlap: float
-    residual: float  # max |F_i| / mean contact force, in FIRE's coordinates
+    residual: float  # max |F_i| / mean contact force, in FIRE's (or Newton's) coordinates
     contacts: int
+    verified: Any = None  # a finish.Verified after a Newton finish and a stability check
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,22 @@ class Measures:
         metadata=_about(
             "1",
             "after FIRE: max_i ‖F_i‖ / mean contact force (a run's from the stored positions, a "
-            "quasistatic state's in FIRE's coordinates)",
+            "quasistatic state's in FIRE's coordinates, or Newton's after a Newton finish)",
+        ),
+    )
+    newton_iterations: int | None = field(
+        default=None, metadata=_about("", "after a Newton finish: its iterations, over every try")
+    )
+    escapes: int | None = field(
+        default=None,
+        metadata=_about("", "after a Newton finish: saddles stepped off along a negative mode"),
+    )
+    lowest_eigenvalue: float | None = field(
+        default=None,
+        metadata=_about(
+            "m_u/t_u²",
+            "after a Newton finish: the lowest non-trivial eigenvalue of the rattler-free "
+            "network's Hessian (translations removed; > 0: a minimum)",
         ),
     )
 

@@ -121,13 +121,26 @@ class QuasiStatic(FrozenModel):
         default=1e-6, gt=0, description="states: max|F_i| / mean contact force"
     )
     max_steps: int = Field(default=2_000_000, ge=1, description="FIRE steps per state")
+    finish: Literal["fire", "newton"] = Field(
+        default="fire",
+        description="states: FIRE's balance at force_tolerance (the default), or then Newton to "
+        "finish_tolerance and a stability check: a saddle is stepped off along a negative mode "
+        "and minimised again (at most max_escapes times; docs/protocol.md)",
+    )
+    finish_tolerance: float = Field(
+        default=1e-12, gt=0, description="finish: newton: max|F_i| / mean contact force"
+    )
+    max_escapes: int = Field(default=5, ge=0, description="finish: newton: saddles stepped off")
 
     def stored(self) -> dict:
-        """As files store it: the default start without the growth start's fields, so files
-        (and run ids, spec.identity) are as before those fields existed."""
+        """As files store it: the default start without the growth start's fields and the FIRE
+        finish without the Newton finish's, so files (and run ids, spec.identity) are as before
+        those fields existed."""
         out = self.model_dump(mode="json")
         if self.start == "bisection":
             del out["start"], out["start_phi"], out["start_relax"]
+        if self.finish == "fire":
+            del out["finish"], out["finish_tolerance"], out["max_escapes"]
         return out
 
     @model_validator(mode="after")

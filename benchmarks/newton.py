@@ -1,0 +1,129 @@
+"""FIRE alone against FIRE + the Newton finish and stability check, state by state along
+quasistatic chains (fixed seeds; the origin from one growth run, `quasistatic.start: growth`).
+
+    python benchmarks/newton.py                                  # N = 1024, 2 samples
+    python benchmarks/newton.py --sizes 1024 4096 --samples 3 --delta-phi 1e-5 1e-4 1e-3 1e-2
+
+For each state, compressed from the FIRE state below it (so both finishes start from the same
+packing): FIRE's steps and seconds to `force_tolerance` (1e-6), then the finish's seconds
+(Newton and the check, escapes included), their force ratios, whether the state is a minimum
+(the finish's count of negative directions at FIRE's state), and, where FIRE reaches 1e-12 when
+continued, whether it is the same minimum: the largest network displacement between the two
+over sigma_S (translation removed), the overlapping pairs of each one's stored positions and
+their energies' relative difference. Prints a table; its
+medians are per N. One process, one core: run it on an otherwise idle machine for the times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+
+def spec_for(n: int, seed: int, delta_phi: list[float]):
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+
+    cfg = parse_config(
+        {
+            "protocol": "quasistatic",
+            "system": {"n_particles": n},
+            "grid": {"rho": [1.4], "seeds": [seed], "delta_phi": delta_phi},
+            "quasistatic": {"start": "growth"},
+        }
+    )
+    return expand_grid(cfg)[0]
+
+
+def network_shift(a, b, kept, L: float) -> float:
+    d = a[kept] - b[kept]
+    d -= L * np.round(d / L)
+    return float(np.abs(d - d.mean(0)).max())
+
+
+def contacts(packing, k_n: float) -> int:
+    """Overlapping pairs of a packing's stored positions (one definition for both finishes)."""
+    from jamsweep.sim.state import State
+
+    st = State.from_arrays(packing.positions, packing.diameters, packing.L)
+    return int(st.stats(1.0, k_n).contacts)
+
+
+def rows_of_chain(n: int, seed: int, delta_phi: list[float], continue_steps: int) -> list[dict]:
+    import dataclasses
+
+    from jamsweep.sim import chain
+    from jamsweep.sim import quasistatic as qs
+    from jamsweep.sim.finish import verified_minimum
+    from jamsweep.sim.newton import newton_finish
+    from jamsweep.sim.stability import stability
+
+    spec = spec_for(n, seed, delta_phi)
+    origin = chain.find_origin(spec)
+    _, minimise = chain.minimisers(spec)
+    tight = dataclasses.replace(minimise, tolerance=1e-12, max_steps=continue_steps)
+    below, rows = origin.jamming_point, []
+    for dphi in sorted(delta_phi):
+        t0 = time.perf_counter()
+        m = minimise(below.at(origin.phi_j + dphi))
+        fire_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        p = m.packing
+        first = newton_finish(p.positions, p.diameters, p.L, minimise.k_n)
+        saddle = first.factor is not None and not stability(first.network, first.factor).is_minimum
+        try:
+            v, failure = verified_minimum(minimise, m, 1e-12, 5), ""
+        except Exception as err:  # noqa: BLE001 - a failed finish is a row of the table
+            v, failure = None, str(err)
+        finish_s = time.perf_counter() - t0
+        row = dict(
+            N=n, seed=seed, delta_phi=dphi, fire_steps=m.steps, fire_s=fire_s,
+            fire_ratio=m.residual, finish_s=finish_s, saddle_at_fire=int(saddle),
+            failure=failure,
+        )  # fmt: skip
+        if v is not None:
+            row |= dict(
+                newton_iterations=v.verified.newton_iterations, escapes=v.verified.escapes,
+                ratio=v.residual, lowest=v.verified.lowest_eigenvalue,
+            )  # fmt: skip
+            c, k = tight(m.packing), minimise.k_n
+            if c.stop == qs.FORCES and v.verified.escapes == 0:
+                row |= dict(
+                    continued_steps=c.steps,
+                    shift_over_sigma_s=network_shift(
+                        v.packing.positions, c.packing.positions, first.network.kept, m.packing.L
+                    ) / float(m.packing.diameters.min()),
+                    contacts=f"{contacts(v.packing, k)}/{contacts(c.packing, k)}",
+                    energy_rel=abs(v.energy - c.energy) / c.energy,
+                )  # fmt: skip
+        rows.append(row)
+        below = m.packing  # the chain as FIRE makes it
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1024])
+    ap.add_argument("--samples", type=int, default=2)
+    ap.add_argument("--delta-phi", type=float, nargs="+", default=[1e-5, 1e-4, 1e-3, 1e-2])
+    ap.add_argument("--continue-steps", type=int, default=200_000, help="FIRE to 1e-12 cap")
+    args = ap.parse_args()
+    import pandas as pd
+
+    rows = []
+    for n in args.sizes:
+        for seed in range(1, args.samples + 1):
+            rows += rows_of_chain(n, seed, args.delta_phi, args.continue_steps)
+            print(pd.DataFrame(rows).tail(len(args.delta_phi)).to_string(index=False), flush=True)
+    table = pd.DataFrame(rows)
+    pd.set_option("display.width", 200)
+    print("\nall states:\n" + table.to_string(index=False))
+    med = table.groupby("N")[["fire_s", "finish_s"]].median()
+    med["finish / fire"] = med["finish_s"] / med["fire_s"]
+    print("\nmedians per N (seconds):\n" + med.to_string())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,161 @@
+"""The Newton finish and the stability check (sim.newton, sim.stability, sim.finish) against exact
+answers: a crystal's sites, the dense spectrum, FIRE's own minimum, a planted saddle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+from conftest import make_spec
+
+from jamsweep.sim import quasistatic as qs
+from jamsweep.sim.errors import SimulationFailure
+from jamsweep.sim.finish import verified_minimum
+from jamsweep.sim.mechanics.response import hessian
+from jamsweep.sim.newton import CONVERGED, newton_finish
+from jamsweep.sim.run import run_scene
+from jamsweep.sim.stability import stability
+
+K_N = 1.0
+
+
+def triangular(nx: int, ny: int, a: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sites of a triangular lattice of spacing a and its periodic box (Lx, Ly)."""
+    sites = [
+        ((i + 0.5 * (j % 2)) * a, j * a * np.sqrt(3) / 2) for j in range(ny) for i in range(nx)
+    ]
+    return np.array(sites), np.array([nx * a, ny * a * np.sqrt(3) / 2])
+
+
+def square(n: int, a: float, noise: float = 1e-9) -> qs.Packing:
+    """Unit disks on a square lattice of spacing a < 1 (compressed: a saddle), nudged by noise."""
+    g = (np.arange(n) + 0.5) * a
+    sites = np.array([(x, y) for x in g for y in g])
+    sites += np.random.default_rng(0).normal(0.0, noise, sites.shape)
+    return qs.Packing(sites, np.ones(n * n), n * a)
+
+
+def off_translation(d: np.ndarray, box) -> np.ndarray:
+    d = d - box * np.round(d / box)
+    return d - d.mean(0)
+
+
+def fire(tolerance: float = 1e-6, k_n: float = K_N, dt_max: float = 0.2) -> qs.Minimiser:
+    return qs.Minimiser(
+        k_n=k_n, dt_max=dt_max, tolerance=tolerance, energy_floor=1e-20, max_steps=10**6
+    )
+
+
+def test_newton_converges_quadratically_to_a_compressed_crystal():
+    """A 5 % compressed triangular crystal nudged by 1e-3: the sites' error squares each
+    iteration (e_k+1 <= 3 e_k^2 in units of the spacing) down to round-off."""
+    sites, box = triangular(6, 6, 0.95)
+    start = sites + np.random.default_rng(3).normal(0.0, 1e-3, sites.shape)
+    errors = []
+    for iterations in range(4):
+        fin = newton_finish(start, np.ones(len(sites)), box, K_N, max_iterations=iterations)
+        errors.append(np.abs(off_translation(fin.positions - sites, box)).max())
+    assert fin.reason == CONVERGED and fin.residual <= 1e-12
+    assert errors[-1] < 1e-14
+    for before, after in zip(errors[:-1], errors[1:], strict=True):
+        if before > 1e-7:  # above round-off
+            assert after <= 3.0 * before**2, errors
+
+
+def test_the_inertia_and_lowest_eigenvalues_are_the_dense_spectrums():
+    """A stable crystal: no negative pivot, the lowest non-trivial eigenvalues of H exactly;
+    a compressed square lattice: as many negative pivots as H has negative eigenvalues."""
+    sites, box = triangular(6, 6, 0.95)
+    fin = newton_finish(sites, np.ones(len(sites)), box, K_N)
+    st = stability(fin.network, fin.factor)
+    dense = scipy.linalg.eigvalsh(hessian(fin.network).toarray())
+    assert st.negative == 0 and st.is_minimum and st.mode is None
+    np.testing.assert_allclose(st.lowest, dense[2 : 2 + len(st.lowest)], rtol=1e-9)
+    p = square(6, 0.95)
+    fin = newton_finish(p.positions, p.diameters, p.L, K_N)
+    st = stability(fin.network, fin.factor)
+    dense = scipy.linalg.eigvalsh(hessian(fin.network).toarray())
+    assert st.negative == int(np.sum(dense < -1e-9)) > 0 and not st.is_minimum
+    assert st.lowest[0] < 0 and st.mode is not None
+
+
+@pytest.fixture(scope="module")
+def jammed():
+    """A jammed 64-disk packing at phi = 0.87 balanced by FIRE to 1e-6 (k_n = 1e4)."""
+    res = run_scene(make_spec(system={"n_particles": 64}, grid={"phi": [0.88]}))
+    start = qs.Packing(res.final_positions, res.diameters, res.box_length).at(0.87)
+    minimise = fire(1e-6, res.spec.k_n, dt_max=0.05)
+    return minimise, minimise(start)
+
+
+def test_newton_reaches_the_minimum_fire_reaches(jammed):
+    """From FIRE's state at 1e-6, two or three Newton steps land on the minimum FIRE reaches at
+    1e-13, to 1e-10 sigma over the network (a rattler is free in its cage; the pinned disk
+    and FIRE differ by a translation)."""
+    minimise, m = jammed
+    fin = newton_finish(m.packing.positions, m.packing.diameters, m.packing.L, minimise.k_n)
+    assert fin.reason == CONVERGED and fin.iterations <= 3 and fin.residual <= 1e-12
+    tight = fire(1e-13, minimise.k_n, dt_max=0.05)(m.packing)
+    assert tight.stop == qs.FORCES
+    kept = fin.network.kept
+    d = off_translation((fin.positions - tight.packing.positions)[kept], m.packing.L)
+    assert np.abs(d).max() < 1e-10
+
+
+def test_a_saddle_is_escaped_into_a_minimum_and_counted():
+    """The compressed square lattice is balanced (FIRE stops at once) but a saddle with 10
+    unstable directions: stepped off along one, it is minimised into a verified minimum of
+    lower energy."""
+    p = square(6, 0.93)
+    minimise = fire()
+    m = minimise(p)
+    assert m.stop == qs.FORCES and m.steps == 0  # balanced: FIRE alone would keep it
+    v = verified_minimum(minimise, m, 1e-12, max_escapes=5)
+    assert v.verified.escapes >= 1 and v.verified.lowest_eigenvalue > 0
+    assert v.energy < 0.5 * m.energy and v.residual <= 1e-12 and v.steps > 0
+    with pytest.raises(SimulationFailure, match="unstable directions"):
+        verified_minimum(minimise, m, 1e-12, max_escapes=0)
+
+
+def test_the_check_leaves_a_verified_minimum_bitwise_unchanged(jammed):
+    minimise, m = jammed
+    v = verified_minimum(minimise, m, 1e-12, max_escapes=5)
+    again = verified_minimum(minimise, v, 1e-12, max_escapes=5)
+    assert again.verified.newton_iterations == 0 and again.verified.escapes == 0
+    assert np.array_equal(again.packing.positions, v.packing.positions)
+    assert again.energy == v.energy and again.pressure == v.pressure
+
+
+def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum(tmp_path):
+    """finish: newton: the state is complete, balanced to 1e-12 (or the round-off floor) and a
+    minimum, its finish stored in /final; made twice, bitwise the same. The default finish
+    keeps the run ids of the files made before the option."""
+    from jamsweep.campaign.store import read_run, write_run
+
+    spec = quasistatic_spec(finish="newton")
+    res = run_scene(spec)
+    assert res.status == "complete", res.message
+    f = res.final
+    assert f.lowest_eigenvalue > 0 and f.escapes >= 0 and f.newton_iterations >= 1
+    assert f.residual_force <= 1e-10
+    a = read_run(write_run(tmp_path / "a", res))
+    b = read_run(write_run(tmp_path / "b", run_scene(spec)))
+    assert np.array_equal(a["final/positions"], b["final/positions"])
+    assert a["final@attrs"] == b["final@attrs"]
+    assert "finish" not in quasistatic_spec().identity()["quasistatic"]
+    assert spec.identity()["quasistatic"]["finish"] == "newton"
+
+
+def quasistatic_spec(**quasistatic):
+    """The lowest state (delta_phi = 1e-3) of a 64-disk chain, started from one growth run."""
+    from jamsweep.campaign.config import parse_config
+    from jamsweep.campaign.grid import expand_grid
+
+    data = {
+        "protocol": "quasistatic",
+        "system": {"n_particles": 64},
+        "grid": {"rho": [1.4], "seeds": [1], "delta_phi": [1e-3]},
+        "quasistatic": {"start": "growth", **quasistatic},
+    }
+    (spec,) = expand_grid(parse_config(data))
+    return spec
