@@ -35,6 +35,10 @@ relax:
   force_tolerance: 1.0e-10      # fire/hybrid: stop when max|F_i| < this x mean contact force
   fire_dt_max: 2.0              # FIRE's largest step, in units of h (<= 4; 5 h was unstable)
   fire_max_steps: 2000000       # cap on FIRE iterations
+  finish: fire                  # fire/hybrid: fire: FIRE's balance; newton: then Newton to
+                                # finish_tolerance and a stability check (docs/protocol.md)
+  finish_tolerance: 1.0e-12     # newton: max|F_i| / mean contact force
+  max_escapes: 5                # newton: saddles stepped off before the run is failed
   early_stop_unjammed: true     # stop unjammed runs early (docs/protocol.md)
   unjammed_min_time: 16.0       # damped: earliest energy-ratio verdict, t_u after growth
   unjammed_ratio: 1.0           # damped: unjammed if U_p <= ratio x K_p ...

@@ -159,3 +159,46 @@ def quasistatic_spec(**quasistatic):
     }
     (spec,) = expand_grid(parse_config(data))
     return spec
+
+
+def test_a_state_fire_left_at_its_step_cap_is_finished_by_newton(jammed):
+    """FIRE capped at 100 steps (force ratio far above 1e-6) after a compression to 0.8705, well
+    above phi_J: Newton balances it into the minimum the balanced route reaches, and its stop
+    is FORCES."""
+    import dataclasses
+
+    minimise, m = jammed
+    start = m.packing.at(0.8705)
+    capped_fire = dataclasses.replace(minimise, max_steps=100, chunk=100)
+    capped = capped_fire(start)
+    assert capped.stop == qs.CAP and capped.residual > 1e-4
+    v = verified_minimum(capped_fire, capped, 1e-12, max_escapes=5)
+    assert v.stop == qs.FORCES and v.residual <= 1e-12 and v.verified.escapes == 0
+    ref = verified_minimum(minimise, minimise(start), 1e-12, max_escapes=5)
+    kept = newton_finish(ref.packing.positions, m.packing.diameters, m.packing.L, 1e4).network.kept
+    d = off_translation((v.packing.positions - ref.packing.positions)[kept], m.packing.L)
+    assert np.abs(d).max() < 1e-10
+
+
+def test_a_growth_run_with_the_newton_finish_ends_in_a_verified_minimum():
+    """relax.finish: newton after the hybrid relaxation: FIRE's 1e-10 taken to 1e-12 or below
+    by Newton, a minimum; the same positions as FIRE's to 1e-9 sigma over the network; the
+    default finish keeps the run id and spec of the files made before the option."""
+    newton = run_scene(make_spec(relax={"finish": "newton"}, grid={"phi": [0.87]}))
+    fire_only = run_scene(make_spec(grid={"phi": [0.87]}))
+    assert newton.status == fire_only.status == "complete"
+    f = newton.final
+    assert f.residual_force <= 1e-12 and f.lowest_eigenvalue > 0 and f.newton_iterations >= 1
+    assert fire_only.final.newton_iterations is None
+    kept = newton_finish(newton.final_positions, newton.diameters, newton.box_length, 1e4)
+    d = newton.final_positions - fire_only.final_positions
+    d = off_translation(d[kept.network.kept], newton.box_length)
+    assert np.abs(d).max() < 1e-9
+    spec = make_spec(grid={"phi": [0.87]})
+    assert "finish" not in spec.identity()["relax"] and "finish" not in spec.stored()["relax"]
+    assert newton.spec.identity()["relax"]["finish"] == "newton"
+
+
+def test_the_damped_protocol_takes_no_newton_finish():
+    with pytest.raises(ValueError, match="relax.finish: newton needs relax.method fire or hybrid"):
+        make_spec(relax={"method": "damped", "finish": "newton"})

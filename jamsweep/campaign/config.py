@@ -232,6 +232,7 @@ class Config(FrozenModel):
             del out["grid"]["n_particles"]
         else:
             del out["system"]["n_particles"]
+        out["relax"] = self.relax.without_default_finish(out["relax"])
         out["quasistatic"] = self.quasistatic.stored()
         return out
 

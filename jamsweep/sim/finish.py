@@ -15,7 +15,7 @@ import numpy as np
 
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.newton import STALLED, Finish, candidate_pairs, newton_finish
+from jamsweep.sim.newton import CONVERGED, FLOOR, STALLED, Finish, candidate_pairs, newton_finish
 from jamsweep.sim.stability import escape_direction, lowest_energy_step, stability
 from jamsweep.sim.state import State
 
@@ -24,7 +24,7 @@ from jamsweep.sim.state import State
 class Verified:
     """How a minimum was finished: Newton's iterations (over every finish), the escapes from
     saddles, the lowest non-trivial eigenvalue of its network's Hessian (units of k_n) and the
-    reason the last finish stopped (newton.CONVERGED or FLOOR)."""
+    reason the last finish stopped (newton.CONVERGED, FLOOR or MAX_ITERATIONS)."""
 
     newton_iterations: int
     escapes: int
@@ -39,23 +39,27 @@ def verified_minimum(
     max_escapes: int,
     stop_check: Callable[[], None] | None = None,
 ) -> qs.Minimum:
-    """`first` (a FIRE minimum) finished by Newton to `tolerance` and verified a minimum; a
-    minimisation that did not balance (stop other than FORCES) is returned as it is."""
+    """`first` (a FIRE minimum) finished by Newton to `tolerance` and verified a minimum. A
+    minimisation that stopped at FIRE's step cap is finished too where Newton balances it (its
+    stop is then FORCES), and otherwise returned as it is, as one that unjammed always is."""
     m, escapes, iterations, steps = first, 0, 0, first.steps  # FIRE steps over every try
-    while m.stop == qs.FORCES:
+    while m.stop in (qs.FORCES, qs.CAP):
         p = m.packing
         fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
         iterations += fin.iterations
-        if fin.reason == STALLED or fin.factor is None:
+        if not _balanced(fin, minimise.tolerance):
+            if m.stop == qs.CAP:  # neither FIRE nor Newton balanced it: the cap stands
+                break
             raise SimulationFailure(
                 "newton", f"the Newton finish failed at phi = {p.phi:.9f} (force ratio "
-                f"{fin.residual:.1e} after {fin.iterations} iterations)",
+                f"{fin.residual:.1e} after {fin.iterations} iterations: {fin.reason})",
             )  # fmt: skip
         st = stability(fin.network, fin.factor)
         if st.is_minimum:
             lowest = float(st.lowest[0]) if len(st.lowest) else float("nan")
             done = Verified(iterations, escapes, lowest, fin.reason)
-            return _minimum_at(fin, p, dataclasses.replace(m, steps=steps), minimise.k_n, done)
+            balanced = dataclasses.replace(m, steps=steps, stop=qs.FORCES)
+            return _minimum_at(fin, p, balanced, minimise.k_n, done)
         if escapes >= max_escapes:
             raise SimulationFailure(
                 "saddle", f"still {st.negative} unstable directions at phi = {p.phi:.9f} after "
@@ -73,6 +77,14 @@ def verified_minimum(
         steps += m.steps
         escapes += 1
     return dataclasses.replace(m, steps=steps)
+
+
+def _balanced(fin: Finish, fire_tolerance: float) -> bool:
+    """Newton's end is a balanced state: converged, at the round-off floor, or out of iterations
+    no worse than FIRE's own tolerance; with a factorisation to check it by."""
+    if fin.factor is None or fin.reason == STALLED:
+        return False
+    return fin.reason in (CONVERGED, FLOOR) or fin.residual <= fire_tolerance
 
 
 def _minimum_at(fin: Finish, start: qs.Packing, m: qs.Minimum, k_n: float, done: Verified):

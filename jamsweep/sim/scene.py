@@ -16,7 +16,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import Interrupted, SimulationFailure
+from jamsweep.sim.finish import verified_minimum
 from jamsweep.sim.kernel import fire, integrate
 from jamsweep.sim.kernel.integrate import FX, FY, VX, VY
 from jamsweep.sim.kernel.records import FireNumerics, FireState, MDNumerics
@@ -96,6 +98,7 @@ class Scene:
         self.t_start = time.perf_counter()
         self.fire_chunk = 10_000  # FIRE iterations between checks for a checkpoint
         self.resumed_at: int | None = None  # step of the checkpoint this run resumed from
+        self.finished: qs.Minimum | None = None  # after a Newton finish: the final state
 
     @property
     def step(self) -> int:
@@ -290,7 +293,51 @@ class Scene:
             if reason == UNJAMMED:
                 return reason, m
             self.progress.phase = "fire"
-        return self._relax_fire(st)
+        reason, m = self._relax_fire(st)
+        if r.finish == "newton" and reason in (FORCE_TOLERANCE, FIRE_MAX_STEPS):
+            return self._newton_finish(st, reason, m)
+        return reason, m
+
+    def _newton_finish(self, st: State, reason: str, m: Measures) -> tuple[str, Measures]:
+        """FIRE's end finished by Newton and verified a minimum (sim.finish); a saddle's escapes
+        minimised by FIRE from rest with the run's own settings. The finished positions replace
+        the state's (self.finished)."""
+        r, spec = self.spec.relax, self.spec
+        minimise = qs.Minimiser(
+            k_n=spec.k_n,
+            dt_max=r.fire_dt_max * self.h,
+            tolerance=r.force_tolerance,
+            energy_floor=r.unjammed_energy,
+            max_steps=r.fire_max_steps,
+            skin=spec.integration.skin,
+        )
+        fired = qs.Minimum(
+            packing=qs.Packing(st.positions(), self.progress.diameters, spec.box_length),
+            verdict=qs.JAMMED,
+            stop=qs.FORCES if reason == FORCE_TOLERANCE else qs.CAP,
+            steps=0,
+            energy=m.elastic_energy,
+            pressure=m.pressure,
+            max_overlap=m.max_overlap,
+            residual=m.residual_force,
+            contacts=m.contacts,
+        )
+        v = verified_minimum(minimise, fired, r.finish_tolerance, r.max_escapes)
+        if v.verified is None:  # FIRE's cap, and Newton did not balance it either
+            return reason, m
+        self.finished = v
+        done = v.verified
+        return FORCE_TOLERANCE, dataclasses.replace(
+            m,
+            contacts=v.contacts,
+            elastic_energy=v.energy,
+            max_overlap=v.max_overlap,
+            pressure=v.pressure,
+            residual_force=v.residual,
+            newton_iterations=done.newton_iterations,
+            escapes=done.escapes,
+            lowest_eigenvalue=done.lowest_eigenvalue,
+        )
 
     def run(self) -> SceneResult:
         self.t_start = time.perf_counter()
@@ -314,6 +361,9 @@ class Scene:
             message = f"{type(err).__name__}: {err}\n{traceback.format_exc()}"
         return self._result(st, status, reason, message, final)
 
+    def _final_positions(self, st: State) -> np.ndarray:
+        return st.positions() if self.finished is None else self.finished.packing.positions
+
     def _result(self, st: State | None, status, reason, message, final) -> SceneResult:
         """The outcome; NaN arrays for what a failed run has not reached."""
         spec, p = self.spec, self.progress
@@ -336,12 +386,12 @@ class Scene:
             diameters=or_nan(p.diameters, np.full(n, np.nan)),
             growth_positions=or_nan(p.growth.end_positions),
             growth_velocities=or_nan(p.growth.end_velocities),
-            final_positions=st.positions() if ok else nan2,
+            final_positions=self._final_positions(st) if ok else nan2,
             final_velocities=st.velocities() if ok else nan2,
             series=p.series,
             steps_growth=growth_steps,
             steps_relax=max(0, p.step - self.n_growth),
-            steps_fire=p.fire.steps,
+            steps_fire=p.fire.steps + (self.finished.steps if self.finished else 0),
             relax_time=max(0, p.step - self.n_growth) * self.h,
             rebuilds=int(st.rebuilds[0]) if st is not None else 0,
             wall_seconds=self.wall_seconds(),

@@ -26,7 +26,35 @@ class Integration(FrozenModel):
     )
 
 
-class Relax(FrozenModel):
+class Finish(FrozenModel):
+    """How a static state is finished once FIRE has balanced it (docs/protocol.md): FIRE alone
+    (the default), or Newton and a stability check. The settings of relax: (fire and hybrid
+    growth runs) and of quasistatic: (states)."""
+
+    finish: Literal["fire", "newton"] = Field(
+        default="fire",
+        description="fire: FIRE's balance at force_tolerance; newton: then Newton steps to "
+        "finish_tolerance and a stability check, a saddle stepped off along a negative mode "
+        "and minimised again (at most max_escapes times)",
+    )
+    finish_tolerance: float = Field(
+        default=1e-12, gt=0, description="finish: newton: max|F_i| / mean contact force"
+    )
+    max_escapes: int = Field(default=5, ge=0, description="finish: newton: saddles stepped off")
+
+    def without_default_finish(self, dumped: dict) -> dict:
+        """`dumped` (this model's dump) without the finish's keys when it is FIRE's: files and
+        run ids stay as before the option existed."""
+        if self.finish == "fire":
+            for key in FINISH_KEYS:
+                del dumped[key]
+        return dumped
+
+
+FINISH_KEYS = tuple(Finish.model_fields)
+
+
+class Relax(Finish):
     method: Literal["damped", "fire", "hybrid"] = (
         "hybrid"  # docs/accuracy.md: 12x cheaper than damped, closer to converged
     )
@@ -66,6 +94,16 @@ class Relax(FrozenModel):
         default=1.0e-16, gt=0, description="unjammed if U_p / k_n below this (RMS overlap ~ 1e-8)"
     )
 
+    @model_validator(mode="after")
+    def _finish_needs_fire(self) -> Relax:
+        if self.finish == "newton" and self.method == "damped":
+            raise ValueError(
+                "relax.finish: newton needs relax.method fire or hybrid: the damped protocol "
+                "is the report's physics (its static state is where the motion dies out), not "
+                "a minimiser to finish"
+            )
+        return self
+
 
 class Observables(FrozenModel):
     """What each complete run computes into /observables (docs/hdf5.md); not part of the run id."""
@@ -77,7 +115,7 @@ class Observables(FrozenModel):
     gxi_coarse_width: float = Field(default=0.01, gt=0, description="other bins' width")
 
 
-class QuasiStatic(FrozenModel):
+class QuasiStatic(Finish):
     """protocol: quasistatic (docs/protocol.md): each sample's jamming point phi_J by affine
     decompression and FIRE minimisation, then states at phi_J + delta_phi."""
 
@@ -121,16 +159,6 @@ class QuasiStatic(FrozenModel):
         default=1e-6, gt=0, description="states: max|F_i| / mean contact force"
     )
     max_steps: int = Field(default=2_000_000, ge=1, description="FIRE steps per state")
-    finish: Literal["fire", "newton"] = Field(
-        default="fire",
-        description="states: FIRE's balance at force_tolerance (the default), or then Newton to "
-        "finish_tolerance and a stability check: a saddle is stepped off along a negative mode "
-        "and minimised again (at most max_escapes times; docs/protocol.md)",
-    )
-    finish_tolerance: float = Field(
-        default=1e-12, gt=0, description="finish: newton: max|F_i| / mean contact force"
-    )
-    max_escapes: int = Field(default=5, ge=0, description="finish: newton: saddles stepped off")
 
     def stored(self) -> dict:
         """As files store it: the default start without the growth start's fields and the FIRE
@@ -139,9 +167,7 @@ class QuasiStatic(FrozenModel):
         out = self.model_dump(mode="json")
         if self.start == "bisection":
             del out["start"], out["start_phi"], out["start_relax"]
-        if self.finish == "fire":
-            del out["finish"], out["finish_tolerance"], out["max_escapes"]
-        return out
+        return self.without_default_finish(out)
 
     @model_validator(mode="after")
     def _bracket(self) -> QuasiStatic:

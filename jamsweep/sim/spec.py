@@ -16,7 +16,7 @@ import json
 from pydantic import BaseModel, ConfigDict, model_validator
 
 from jamsweep.sim import units
-from jamsweep.sim.settings import Integration, Observables, QuasiStatic, Relax
+from jamsweep.sim.settings import FINISH_KEYS, Integration, Observables, QuasiStatic, Relax
 
 _DAMPED_UNJAMMED = {"unjammed_min_time", "unjammed_ratio", "unjammed_ke", "unjammed_window"}
 _FIRE = ("force_tolerance", "fire_dt_max", "fire_max_steps")
@@ -104,13 +104,17 @@ class RunSpec(BaseModel):
             used.add("ke_relative")
         if r.early_stop_unjammed:
             used |= {"unjammed_energy"} | (_DAMPED_UNJAMMED if r.method != "fire" else set())
+        if r.finish != "fire":  # off: not in the id (ids unchanged)
+            used |= set(FINISH_KEYS)
         ident["relax"] = {k: v for k, v in ident["relax"].items() if k in used}
         return ident
 
     def stored(self) -> dict:
-        """The spec as a run file stores it (spec_json): every field, but a quasistatic state's
-        default start without the growth start's fields, so its files are as before them."""
+        """The spec as a run file stores it (spec_json): every field, but the defaults of options
+        added since (a quasistatic state's bisection start, the FIRE finish) without those
+        options' fields, so files are as before them."""
         out = self.model_dump(mode="json")
+        out["relax"] = self.relax.without_default_finish(out["relax"])
         if self.quasistatic is not None:
             out["quasistatic"] = self.quasistatic.stored()
         return out
