@@ -26,7 +26,7 @@ from scipy.sparse.linalg import LinearOperator, eigsh
 from jamsweep.sim.mechanics.network import Network
 from jamsweep.sim.newton import Factor, Geometry, Pairs, energy
 
-LOWEST = 3  # eigenvalues reported
+LOWEST = 1  # eigenvalues reported (the lowest alone: a third fewer solves than three)
 STEPS = 2.0 ** np.arange(-12, 3)  # escape steps, in units of the smallest diameter
 
 
