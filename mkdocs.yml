@@ -83,6 +83,7 @@ nav:
           - Quasistatic φ_J: bench/jamming-point.md
           - φ_J against the FIRE step: bench/jamming-point-dt.md
           - The origin of a chain: bench/origin.md
+          - The Newton finish: bench/newton.md
           - Accuracy table: bench/accuracy-table.md
           - Accuracy table, N = 4096: bench/n4096/accuracy-table.md
           - Stability table: bench/stability-table.md

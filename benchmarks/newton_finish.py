@@ -1,8 +1,9 @@
 """FIRE alone against FIRE + the Newton finish and stability check, state by state along
 quasistatic chains (fixed seeds; the origin from one growth run, `quasistatic.start: growth`).
 
-    python benchmarks/newton.py                                  # N = 1024, 2 samples
-    python benchmarks/newton.py --sizes 1024 4096 --samples 3 --delta-phi 1e-5 1e-4 1e-3 1e-2
+    python benchmarks/newton_finish.py                                  # N = 1024, 2 samples
+    python benchmarks/newton_finish.py --sizes 1024 4096 --samples 3 --delta-phi 1e-5 1e-4 1e-3 1e-2
+    python benchmarks/newton_finish.py --markdown docs/bench/newton/*.csv   # the page's summary
 
 For each state, compressed from the FIRE state below it (so both finishes start from the same
 packing): FIRE's steps and seconds to `force_tolerance` (1e-6), then the finish's seconds
@@ -103,26 +104,55 @@ def rows_of_chain(n: int, seed: int, delta_phi: list[float], continue_steps: int
     return rows
 
 
+def summary_markdown(table) -> str:
+    """The per-N summary of docs/bench/newton.md from the table of every state."""
+    lines = [
+        "| N | states | FIRE to 1e-6, median s | finish, median s | finish / FIRE | largest final "
+        "ratio | saddles at FIRE's state | escapes | failed | compared with FIRE at 1e-12 | "
+        "largest shift / σ_S | largest ΔE/E | contact counts differing |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for n, t in table.groupby("N"):
+        both = t.dropna(subset=["shift_over_sigma_s"])
+        differ = sum(a != b for a, b in (c.split("/") for c in both["contacts"]))
+        fire_s, finish_s = t["fire_s"].median(), t["finish_s"].median()
+        failed = sum(isinstance(x, str) and bool(x) for x in t["failure"])  # CSV: NaN if none
+        lines.append(
+            f"| {n} | {len(t)} | {fire_s:.2f} | {finish_s:.2f} | {finish_s / fire_s:.2f} | "
+            f"{t['ratio'].max():.1e} | {int(t['saddle_at_fire'].sum())} | "
+            f"{int(t['escapes'].sum())} | {failed} | {len(both)} | "
+            f"{both['shift_over_sigma_s'].max():.1e} | {both['energy_rel'].max():.1e} | "
+            f"{differ} |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1024])
     ap.add_argument("--samples", type=int, default=2)
     ap.add_argument("--delta-phi", type=float, nargs="+", default=[1e-5, 1e-4, 1e-3, 1e-2])
     ap.add_argument("--continue-steps", type=int, default=200_000, help="FIRE to 1e-12 cap")
+    ap.add_argument("--out", help="also write the table to this CSV file")
+    ap.add_argument("--markdown", nargs="+", help="print the summary of these CSV tables, only")
     args = ap.parse_args()
     import pandas as pd
+
+    if args.markdown:
+        print(summary_markdown(pd.concat([pd.read_csv(f) for f in args.markdown])))
+        return
 
     rows = []
     for n in args.sizes:
         for seed in range(1, args.samples + 1):
             rows += rows_of_chain(n, seed, args.delta_phi, args.continue_steps)
             print(pd.DataFrame(rows).tail(len(args.delta_phi)).to_string(index=False), flush=True)
+            if args.out:
+                pd.DataFrame(rows).to_csv(args.out, index=False)
     table = pd.DataFrame(rows)
     pd.set_option("display.width", 200)
     print("\nall states:\n" + table.to_string(index=False))
-    med = table.groupby("N")[["fire_s", "finish_s"]].median()
-    med["finish / fire"] = med["finish_s"] / med["fire_s"]
-    print("\nmedians per N (seconds):\n" + med.to_string())
+    print("\n" + summary_markdown(table))
 
 
 if __name__ == "__main__":
