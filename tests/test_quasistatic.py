@@ -195,7 +195,7 @@ def test_a_resumed_chain_gives_bitwise_the_same_states(jamming_point, states):
 CAMPAIGN_DPHI = {"start": 1.0e-6, "stop": 0.1, "num": 6, "log": True}
 
 
-def qs_campaign(tmp_path, name="qs", seeds=(1, 2), n=128, **grid):
+def qs_campaign(tmp_path, name="qs", seeds=(1, 2), n=128, quasistatic=None, **grid):
     import yaml
 
     cfg = {
@@ -204,6 +204,7 @@ def qs_campaign(tmp_path, name="qs", seeds=(1, 2), n=128, **grid):
         "protocol": "quasistatic",
         "system": {"n_particles": n},
         "grid": {"rho": [1.4], "seeds": list(seeds), "delta_phi": CAMPAIGN_DPHI, **grid},
+        "quasistatic": quasistatic or {},
     }
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -441,8 +442,10 @@ def test_a_stop_during_a_state_is_honoured_between_its_fire_chunks(tmp_path, mon
         ), name
 
 
-def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
-    """A real `jamsweep run` killed (SIGKILL) once its chain has stored two states: the
+@pytest.mark.parametrize("finish", ["fire", "newton"])
+def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path, finish):
+    """A real `jamsweep run` killed (SIGKILL) once its chain has stored two states, inside the
+    minimisation (FIRE, or with finish: newton FIRE then Newton and the check) of the next: the
     re-run finishes the chain with the same states, bitwise, as one uninterrupted run."""
     import os
     import signal
@@ -451,9 +454,10 @@ def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
     import time
 
     dphi = {"start": 1.0e-6, "stop": 0.1, "num": 11, "log": True}
-    ref_cfg = qs_campaign(tmp_path, "ref", seeds=(3,), n=256, delta_phi=dphi)
+    q = {"finish": finish}
+    ref_cfg = qs_campaign(tmp_path, "ref", seeds=(3,), n=256, quasistatic=q, delta_phi=dphi)
     run_cli("run", ref_cfg, "-j", "1")
-    cfg = qs_campaign(tmp_path, "killed", seeds=(3,), n=256, delta_phi=dphi)
+    cfg = qs_campaign(tmp_path, "killed", seeds=(3,), n=256, quasistatic=q, delta_phi=dphi)
     cmd = [sys.executable, "-m", "jamsweep.cli", "run", str(cfg), "-j", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     runs, t0 = tmp_path / "killed" / "runs", time.monotonic()
@@ -470,6 +474,13 @@ def test_sigkill_mid_chain_and_resume_give_the_same_states(tmp_path):
     for name, (pos, box) in ref.items():
         np.testing.assert_array_equal(got[name][0], pos)
         assert got[name][1] == box
+    if finish == "newton":  # every state, 1e-6 to 0.1 above phi_J, a verified minimum
+        from jamsweep.campaign.store import read_row
+
+        for path in runs.glob("*.h5"):
+            row = read_row(path)
+            assert row["status"] == "complete" and row["final_lowest_eigenvalue"] > 0
+            assert row["final_residual_force"] <= 1e-11, row["delta_phi"]
 
 
 @pytest.mark.parametrize(
