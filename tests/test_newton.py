@@ -3,6 +3,8 @@ answers: a crystal's sites, the dense spectrum, FIRE's own minimum, a planted sa
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -12,7 +14,7 @@ from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.finish import verified_minimum
 from jamsweep.sim.mechanics.response import hessian
-from jamsweep.sim.newton import CONVERGED, newton_finish
+from jamsweep.sim.newton import CONVERGED, NO_NETWORK, newton_finish
 from jamsweep.sim.run import run_scene
 from jamsweep.sim.stability import stability
 
@@ -165,8 +167,6 @@ def test_a_state_fire_left_at_its_step_cap_is_finished_by_newton(jammed):
     """FIRE capped at 100 steps (force ratio far above 1e-6) after a compression to 0.8705, well
     above phi_J: Newton balances it into the minimum the balanced route reaches, and its stop
     is FORCES."""
-    import dataclasses
-
     minimise, m = jammed
     start = m.packing.at(0.8705)
     capped_fire = dataclasses.replace(minimise, max_steps=100, chunk=100)
@@ -202,3 +202,14 @@ def test_a_growth_run_with_the_newton_finish_ends_in_a_verified_minimum():
 def test_the_damped_protocol_takes_no_newton_finish():
     with pytest.raises(ValueError, match="relax.finish: newton needs relax.method fire or hybrid"):
         make_spec(relax={"method": "damped", "finish": "newton"})
+
+
+def test_a_balanced_state_without_a_load_bearing_network_is_left_as_it_is():
+    """Two overlapping disks pushed apart to balance in a wide box: no particle has 3 contacts,
+    so there is nothing to finish or check, and the state comes back as FIRE left it."""
+    pos = np.array([[4.0, 4.0], [4.9, 4.0], [1.0, 1.0]])
+    p = qs.Packing(pos, np.ones(3), 8.0)
+    minimise = fire()
+    m = dataclasses.replace(minimise(p), stop=qs.FORCES)
+    assert newton_finish(pos, np.ones(3), 8.0, K_N).reason == NO_NETWORK
+    assert verified_minimum(minimise, m, 1e-12, max_escapes=5) == m

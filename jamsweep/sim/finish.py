@@ -15,7 +15,15 @@ import numpy as np
 
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.newton import CONVERGED, FLOOR, STALLED, Finish, candidate_pairs, newton_finish
+from jamsweep.sim.newton import (
+    CONVERGED,
+    FLOOR,
+    NO_NETWORK,
+    STALLED,
+    Finish,
+    candidate_pairs,
+    newton_finish,
+)
 from jamsweep.sim.stability import escape_direction, lowest_energy_step, stability
 from jamsweep.sim.state import State
 
@@ -41,12 +49,15 @@ def verified_minimum(
 ) -> qs.Minimum:
     """`first` (a FIRE minimum) finished by Newton to `tolerance` and verified a minimum. A
     minimisation that stopped at FIRE's step cap is finished too where Newton balances it (its
-    stop is then FORCES), and otherwise returned as it is, as one that unjammed always is."""
+    stop is then FORCES), and otherwise returned as it is, as one that unjammed always is (and
+    one with no load-bearing network left: nothing to finish)."""
     m, escapes, iterations, steps = first, 0, 0, first.steps  # FIRE steps over every try
     while m.stop in (qs.FORCES, qs.CAP):
         p = m.packing
         fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
         iterations += fin.iterations
+        if fin.reason == NO_NETWORK:  # unjammed: no load-bearing network to finish or check
+            break
         if not _balanced(fin, minimise.tolerance):
             if m.stop == qs.CAP:  # neither FIRE nor Newton balanced it: the cap stands
                 break

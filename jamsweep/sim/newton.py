@@ -24,8 +24,8 @@ Each iteration:
   step until |F| falls;
 - the rattlers relaxed in their cages (network fixed), so that none pushes on the network.
 It stops when max|F_i| <= tolerance x the mean contact force (CONVERGED), when no step lowers
-|F| (FLOOR: round-off), when a step fails (STALLED: FIRE must take over again), or at
-max_iterations.
+|F| (FLOOR: round-off), when a step fails (STALLED: FIRE must take over again), at
+max_iterations, or at once where no particle carries load (NO_NETWORK).
 """
 
 from __future__ import annotations
@@ -45,6 +45,7 @@ CONVERGED = "converged"
 FLOOR = "round_off_floor"
 STALLED = "stalled"
 MAX_ITERATIONS = "max_iterations"
+NO_NETWORK = "no_network"  # fewer than two load-bearing particles: nothing to finish
 
 REACH = 1.25  # candidate pairs: centres closer than REACH x the largest diameter
 MOVED = 0.05  # of the smallest diameter: a displacement beyond it leaves the candidate pairs
@@ -253,7 +254,10 @@ def newton_finish(
     limit = MOVED * float(diameters.min())
     while True:
         net = network_of(pairs, g, k_n, b, diameters)
-        factor = factorise(hessian(net), k_n) if net.n >= 2 else None
+        if net.n < 2:
+            reason, factor = NO_NETWORK, None
+            break
+        factor = factorise(hessian(net), k_n)
         if residual <= tolerance:
             reason = CONVERGED
             break
