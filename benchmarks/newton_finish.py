@@ -8,7 +8,7 @@ quasistatic chains (fixed seeds; the origin from one growth run, `quasistatic.st
 For each state, compressed from the FIRE state below it (so both finishes start from the same
 packing): FIRE's steps and seconds to `force_tolerance` (1e-6), then the finish's seconds
 (Newton and the check, escapes included), their force ratios, whether the state is a minimum
-(the finish's count of negative directions at FIRE's state), and, where FIRE reaches 1e-12 when
+(whether the finish had to step off a saddle at FIRE's state), and, where FIRE reaches 1e-12 when
 continued, whether it is the same minimum: the largest network displacement between the two
 over sigma_S (translation removed), the overlapping pairs of each one's stored positions and
 their energies' relative difference. Prints a table; its
@@ -44,6 +44,14 @@ def network_shift(a, b, kept, L: float) -> float:
     return float(np.abs(d - d.mean(0)).max())
 
 
+def network(m, k_n: float) -> np.ndarray:
+    """(N,) mask of the load-bearing particles of a minimum (rattlers out)."""
+    from jamsweep.sim.newton import newton_finish
+
+    p = m.packing
+    return newton_finish(p.positions, p.diameters, p.L, k_n).network.kept
+
+
 def contacts(packing, k_n: float) -> int:
     """Overlapping pairs of a packing's stored positions (one definition for both finishes)."""
     from jamsweep.sim.state import State
@@ -58,8 +66,6 @@ def rows_of_chain(n: int, seed: int, delta_phi: list[float], continue_steps: int
     from jamsweep.sim import chain
     from jamsweep.sim import quasistatic as qs
     from jamsweep.sim.finish import verified_minimum
-    from jamsweep.sim.newton import newton_finish
-    from jamsweep.sim.stability import stability
 
     spec = spec_for(n, seed, delta_phi)
     origin = chain.find_origin(spec)
@@ -71,14 +77,12 @@ def rows_of_chain(n: int, seed: int, delta_phi: list[float], continue_steps: int
         m = minimise(below.at(origin.phi_j + dphi))
         fire_s = time.perf_counter() - t0
         t0 = time.perf_counter()
-        p = m.packing
-        first = newton_finish(p.positions, p.diameters, p.L, minimise.k_n)
-        saddle = first.factor is not None and not stability(first.network, first.factor).is_minimum
         try:
             v, failure = verified_minimum(minimise, m, 1e-12, 5), ""
         except Exception as err:  # noqa: BLE001 - a failed finish is a row of the table
             v, failure = None, str(err)
         finish_s = time.perf_counter() - t0
+        saddle = v is not None and v.verified is not None and v.verified.escapes > 0
         row = dict(
             N=n, seed=seed, delta_phi=dphi, fire_steps=m.steps, fire_s=fire_s,
             fire_ratio=m.residual, finish_s=finish_s, saddle_at_fire=int(saddle),
@@ -94,7 +98,7 @@ def rows_of_chain(n: int, seed: int, delta_phi: list[float], continue_steps: int
                 row |= dict(
                     continued_steps=c.steps,
                     shift_over_sigma_s=network_shift(
-                        v.packing.positions, c.packing.positions, first.network.kept, m.packing.L
+                        v.packing.positions, c.packing.positions, network(v, k), m.packing.L
                     ) / float(m.packing.diameters.min()),
                     contacts=f"{contacts(v.packing, k)}/{contacts(c.packing, k)}",
                     energy_rel=abs(v.energy - c.energy) / c.energy,

@@ -12,11 +12,18 @@ from conftest import make_spec
 
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.finish import verified_minimum
+from jamsweep.sim.finish import lowest_energy_step, verified_minimum
 from jamsweep.sim.mechanics.response import hessian
-from jamsweep.sim.newton import CONVERGED, NO_NETWORK, newton_finish
+from jamsweep.sim.newton import (
+    CONVERGED,
+    NO_NETWORK,
+    Geometry,
+    candidate_pairs,
+    energy,
+    newton_finish,
+)
 from jamsweep.sim.run import run_scene
-from jamsweep.sim.stability import stability
+from jamsweep.sim.stability import MARGINAL, MINIMUM, SADDLE, escape_direction, stability
 
 K_N = 1.0
 
@@ -35,6 +42,12 @@ def square(n: int, a: float, noise: float = 1e-9) -> qs.Packing:
     sites = np.array([(x, y) for x in g for y in g])
     sites += np.random.default_rng(0).normal(0.0, noise, sites.shape)
     return qs.Packing(sites, np.ones(n * n), n * a)
+
+
+def energy_of(p: qs.Packing) -> float:
+    """Total elastic energy of a packing from its own contacts."""
+    pairs = candidate_pairs(p.positions, p.diameters, p.L)
+    return energy(Geometry.of(pairs, np.zeros_like(p.positions)), K_N)
 
 
 def off_translation(d: np.ndarray, box) -> np.ndarray:
@@ -65,20 +78,37 @@ def test_newton_converges_quadratically_to_a_compressed_crystal():
 
 
 def test_the_inertia_and_lowest_eigenvalues_are_the_dense_spectrums():
-    """A stable crystal: no negative pivot, the lowest non-trivial eigenvalues of H exactly;
-    a compressed square lattice: as many negative pivots as H has negative eigenvalues."""
+    """A stable crystal: a minimum, with the lowest non-trivial eigenvalue of H exactly; a
+    compressed square lattice: a saddle with as many negative pivots as H has negative
+    eigenvalues, and the pinned H's most negative eigenvalue with its mode."""
     sites, box = triangular(6, 6, 0.95)
     fin = newton_finish(sites, np.ones(len(sites)), box, K_N)
     st = stability(fin.network, fin.factor)
     dense = scipy.linalg.eigvalsh(hessian(fin.network).toarray())
-    assert st.negative == 0 and st.is_minimum and st.mode is None
-    np.testing.assert_allclose(st.lowest, dense[2 : 2 + len(st.lowest)], rtol=1e-9)
+    assert st.verdict == MINIMUM and st.negative == 0 and st.mode is None
+    np.testing.assert_allclose(st.lowest, dense[2], rtol=1e-9)
     p = square(6, 0.95)
     fin = newton_finish(p.positions, p.diameters, p.L, K_N)
     st = stability(fin.network, fin.factor)
-    dense = scipy.linalg.eigvalsh(hessian(fin.network).toarray())
-    assert st.negative == int(np.sum(dense < -1e-9)) > 0 and not st.is_minimum
-    assert st.lowest[0] < 0 and st.mode is not None
+    h = hessian(fin.network).toarray()
+    dense, pinned = scipy.linalg.eigvalsh(h), scipy.linalg.eigh(h[2:, 2:])
+    assert st.verdict == SADDLE and st.negative == int(np.sum(dense < -1e-9)) == 10
+    np.testing.assert_allclose(st.lowest, pinned[0][0], rtol=1e-9)
+    mode = st.mode[2:] / np.linalg.norm(st.mode[2:])  # an eigenvector of that eigenvalue
+    assert np.linalg.norm(h[2:, 2:] @ mode - st.lowest * mode) < 1e-8 * abs(st.lowest)
+
+
+def test_a_network_in_two_pieces_is_marginal_not_a_minimum():
+    """Two triangular strips out of each other's reach: four zero modes, not two, so the pinned
+    Hessian is singular and the verdict is MARGINAL (a finish fails it, never stores it)."""
+    a = 0.95
+    h = a * np.sqrt(3) / 2
+    rows = [0.0, h, 3 * h, 4 * h]
+    sites = np.array([((i + 0.5 * (j % 2)) * a, y) for j, y in enumerate(rows) for i in range(6)])
+    fin = newton_finish(sites, np.ones(len(sites)), np.array([6 * a, 6 * h]), K_N)
+    assert fin.factor.zero > 0
+    st = stability(fin.network, fin.factor)
+    assert st.verdict == MARGINAL and not st.is_minimum and st.mode is None
 
 
 @pytest.fixture(scope="module")
@@ -115,11 +145,23 @@ def test_a_saddle_is_escaped_into_a_minimum_and_counted():
     v = verified_minimum(minimise, m, 1e-12, max_escapes=5)
     assert v.verified.escapes >= 1 and v.verified.lowest_eigenvalue > 0
     assert v.energy < 0.5 * m.energy and v.residual <= 1e-12 and v.steps > 0
+    # the escape's step: the lowest energy along the mode, scored with its own contacts
+    fin = newton_finish(m.packing.positions, p.diameters, p.L, K_N)
+    st = stability(fin.network, fin.factor)
+    step = escape_direction(fin.network, st.mode, len(p.diameters))
+    escaped = lowest_energy_step(fin.positions, p, step, K_N)
+    moved = escaped.positions - fin.positions
+    moved -= p.L * np.round(moved / p.L)
+    assert 0 < np.abs(moved).max() <= 0.5 + 1e-12
+    assert energy_of(escaped) < energy_of(qs.Packing(fin.positions, p.diameters, p.L))
     with pytest.raises(SimulationFailure, match="unstable directions"):
         verified_minimum(minimise, m, 1e-12, max_escapes=0)
 
 
 def test_the_check_leaves_a_verified_minimum_bitwise_unchanged(jammed):
+    """The check never moves a state: a verified minimum (phi = 0.87, where its stored
+    positions balance to ~1e-15, so the finish has nothing to do) comes back bitwise. Near
+    phi_J the stored positions' round-off (eps L / delta ~ 1e-8) would give Newton a step."""
     minimise, m = jammed
     v = verified_minimum(minimise, m, 1e-12, max_escapes=5)
     again = verified_minimum(minimise, v, 1e-12, max_escapes=5)
@@ -188,7 +230,8 @@ def test_a_growth_run_with_the_newton_finish_ends_in_a_verified_minimum():
     fire_only = run_scene(make_spec(grid={"phi": [0.87]}))
     assert newton.status == fire_only.status == "complete"
     f = newton.final
-    assert f.residual_force <= 1e-12 and f.lowest_eigenvalue > 0 and f.newton_iterations >= 1
+    assert f.newton_residual <= 1e-12 and f.lowest_eigenvalue > 0 and f.newton_iterations >= 1
+    assert f.residual_force <= 1e-10  # from the stored positions, as after FIRE
     assert fire_only.final.newton_iterations is None
     kept = newton_finish(newton.final_positions, newton.diameters, newton.box_length, 1e4)
     d = newton.final_positions - fire_only.final_positions

@@ -233,6 +233,7 @@ def state(
             residual_force=m.residual,
             newton_iterations=None if v is None else v.newton_iterations,
             escapes=None if v is None else v.escapes,
+            newton_residual=None if v is None else v.residual,
             lowest_eigenvalue=None if v is None else v.lowest_eigenvalue,
         ),
         extra=StateAttrs(delta_phi=spec.delta_phi, phi=m.packing.phi, **origin.attrs()),

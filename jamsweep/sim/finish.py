@@ -1,8 +1,8 @@
 """A static state made a verified minimum: FIRE's balanced state finished by Newton (sim.newton),
 checked by the inertia of its Hessian (sim.stability) and, where it is a saddle, stepped off
-along a negative mode and minimised again, a bounded number of times (docs/physics.md,
-minimisation). A state that cannot be made a minimum is a SimulationFailure (stored failed,
-with the reason), never a complete state.
+along a negative mode (to the lowest energy along it) and minimised again, a bounded number of
+times (docs/protocol.md). A state that cannot be made a minimum (a saddle still, or marginal) is
+a SimulationFailure (stored failed, with the reason), never a complete state.
 """
 
 from __future__ import annotations
@@ -21,23 +21,29 @@ from jamsweep.sim.newton import (
     NO_NETWORK,
     STALLED,
     Finish,
+    Geometry,
     candidate_pairs,
+    energy,
     newton_finish,
 )
-from jamsweep.sim.stability import escape_direction, lowest_energy_step, stability
+from jamsweep.sim.stability import MARGINAL, escape_direction, stability
 from jamsweep.sim.state import State
+
+ESCAPE_STEPS = 2.0 ** np.arange(-12, 0)  # of the smallest diameter: 2.4e-4 ... 0.5
 
 
 @dataclass(frozen=True)
 class Verified:
     """How a minimum was finished: Newton's iterations (over every finish), the escapes from
-    saddles, the lowest non-trivial eigenvalue of its network's Hessian (units of k_n) and the
-    reason the last finish stopped (newton.CONVERGED, FLOOR or MAX_ITERATIONS)."""
+    saddles, the lowest non-trivial eigenvalue of its network's Hessian (m_u/t_u^2), the
+    reason the last finish stopped (newton.CONVERGED, FLOOR or MAX_ITERATIONS) and its force
+    ratio."""
 
     newton_iterations: int
     escapes: int
     lowest_eigenvalue: float
     finish: str
+    residual: float  # Newton's force ratio, in its reference + displacement coordinates
 
 
 def verified_minimum(
@@ -67,27 +73,50 @@ def verified_minimum(
             )  # fmt: skip
         st = stability(fin.network, fin.factor)
         if st.is_minimum:
-            lowest = float(st.lowest[0]) if len(st.lowest) else float("nan")
-            done = Verified(iterations, escapes, lowest, fin.reason)
+            done = Verified(iterations, escapes, st.lowest, fin.reason, fin.residual)
             balanced = dataclasses.replace(m, steps=steps, stop=qs.FORCES)
             return _minimum_at(fin, p, balanced, minimise.k_n, done)
+        if st.verdict == MARGINAL:
+            raise SimulationFailure(
+                "marginal", f"the state at phi = {p.phi:.9f} is neither a minimum nor a saddle "
+                f"(pivots near zero or off the diagonal: zero modes beyond the translations)",
+            )  # fmt: skip
         if escapes >= max_escapes:
             raise SimulationFailure(
                 "saddle", f"still {st.negative} unstable directions at phi = {p.phi:.9f} after "
                 f"{escapes} escapes",
             )  # fmt: skip
-        pairs = candidate_pairs(fin.positions, p.diameters, p.L)
         step = escape_direction(fin.network, st.mode, len(p.diameters))
-        scale = float(np.min(p.diameters))
-        u = lowest_energy_step(pairs, np.zeros_like(step), step, minimise.k_n, scale)
-        if u is None:
+        escaped = lowest_energy_step(fin.positions, p, step, minimise.k_n)
+        if escaped is None:
             raise SimulationFailure(
                 "saddle", f"no step along the negative mode at phi = {p.phi:.9f} lowers the energy"
             )
-        m = minimise(qs.Packing(np.mod(fin.positions + u, p.L), p.diameters, p.L), stop_check)
+        m = minimise(escaped, stop_check)
         steps += m.steps
         escapes += 1
     return dataclasses.replace(m, steps=steps)
+
+
+def lowest_energy_step(
+    positions: np.ndarray, p: qs.Packing, step: np.ndarray, k_n: float
+) -> qs.Packing | None:
+    """The packing at positions + s step, s = +-ESCAPE_STEPS x the smallest diameter, of lowest
+    energy (None: none is below the saddle's). Both signs are tried: a negative mode is a way
+    down either way, not always as far. Each trial's energy is of its own contacts (pairs found
+    anew), since the larger steps move disks by more than the saddle's pairs cover."""
+
+    def energy_at(x: np.ndarray) -> float:
+        return energy(Geometry.of(candidate_pairs(x, p.diameters, p.L), np.zeros_like(x)), k_n)
+
+    best, best_x = energy_at(positions), None
+    for sign in (1.0, -1.0):
+        for s in ESCAPE_STEPS * float(np.min(p.diameters)):
+            x = np.mod(positions + sign * s * step, p.L)
+            e = energy_at(x)
+            if e < best:
+                best, best_x = e, x
+    return None if best_x is None else qs.Packing(best_x, p.diameters, p.L)
 
 
 def _balanced(fin: Finish, fire_tolerance: float) -> bool:

@@ -141,6 +141,12 @@ def kept_of(pairs: Pairs, g: Geometry) -> np.ndarray:
     return observables.remove_rattlers(found)
 
 
+def stored_force_ratio(positions: np.ndarray, diameters: np.ndarray, box, k_n: float) -> float:
+    """max_i |F_i| / the mean contact force of positions as stored (their own reference)."""
+    pairs = candidate_pairs(np.asarray(positions, float), np.asarray(diameters, float), box)
+    return force_ratio(pairs, Geometry.of(pairs, np.zeros((pairs.n, 2))), k_n)
+
+
 def network_of(pairs: Pairs, g: Geometry, k_n: float, box, diameters) -> Network:
     """The rattler-free contact network of the geometry (mechanics.network's definition)."""
     touch = g.overlap > 0
@@ -217,17 +223,16 @@ def factorise(h: sp.spmatrix, k_n: float) -> Factor | None:
 @dataclass(frozen=True)
 class Finish:
     """How the finish ended: positions (N, 2) wrapped into [0, L), in id order; the force ratio
-    in the reference's coordinates; the network and the factorisation at the last point (for
-    the stability check); the inertia there (negative pivots of the pinned Hessian)."""
+    in the reference + displacement coordinates (the stored positions carry eps L of round-off
+    more, a ratio of about eps L / delta); the network and the factorisation at the last point,
+    for the stability check (sim.stability)."""
 
     positions: np.ndarray
     reason: str
     iterations: int
     residual: float
-    start_residual: float
     network: Network | None
     factor: Factor | None
-    history: tuple[float, ...]  # the force ratio before each iteration and after the last
 
 
 def newton_finish(
@@ -248,8 +253,7 @@ def newton_finish(
     g = Geometry.of(pairs, u)
     floor = 0.1 * tolerance * _mean_force(g, k_n)  # the rattlers' own forces, absolute
     u, g = _relax_cages(pairs, u, g, k_n, None, floor)
-    start = residual = force_ratio(pairs, g, k_n)
-    history = [residual]
+    residual = force_ratio(pairs, g, k_n)
     reason, it, net, factor = MAX_ITERATIONS, 0, None, None
     limit = MOVED * float(diameters.min())
     while True:
@@ -277,10 +281,9 @@ def newton_finish(
             reason = STALLED
             break
         residual = force_ratio(pairs, g, k_n)
-        history.append(residual)
     out = np.mod(x0 + u, b)
     out[out >= b] = 0.0
-    return Finish(out, reason, it, residual, start, net, factor, tuple(history))
+    return Finish(out, reason, it, residual, net, factor)
 
 
 def _newton_step(net: Network, factor: Factor, f: np.ndarray, n: int) -> np.ndarray:

@@ -42,7 +42,8 @@ class Measures:
         metadata=_about(
             "1",
             "after FIRE: max_i ‖F_i‖ / mean contact force (a run's from the stored positions, a "
-            "quasistatic state's in FIRE's coordinates, or Newton's after a Newton finish)",
+            "quasistatic state's in its minimiser's coordinates: FIRE's, or Newton's after a "
+            "Newton finish)",
         ),
     )
     newton_iterations: int | None = field(
@@ -51,6 +52,14 @@ class Measures:
     escapes: int | None = field(
         default=None,
         metadata=_about("", "after a Newton finish: saddles stepped off along a negative mode"),
+    )
+    newton_residual: float | None = field(
+        default=None,
+        metadata=_about(
+            "1",
+            "after a Newton finish: max_i ‖F_i‖ / mean contact force in its reference + "
+            "displacement coordinates (the stored positions add about eps L / δ of round-off)",
+        ),
     )
     lowest_eigenvalue: float | None = field(
         default=None,

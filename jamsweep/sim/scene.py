@@ -22,6 +22,7 @@ from jamsweep.sim.finish import verified_minimum
 from jamsweep.sim.kernel import fire, integrate
 from jamsweep.sim.kernel.integrate import FX, FY, VX, VY
 from jamsweep.sim.kernel.records import FireNumerics, FireState, MDNumerics
+from jamsweep.sim.newton import stored_force_ratio
 from jamsweep.sim.placement import final_diameters, initial_configuration
 from jamsweep.sim.progress import SceneProgress
 from jamsweep.sim.result import Measures, SceneResult
@@ -323,19 +324,21 @@ class Scene:
             contacts=m.contacts,
         )
         v = verified_minimum(minimise, fired, r.finish_tolerance, r.max_escapes)
-        if v.verified is None:  # FIRE's cap, and Newton did not balance it either
+        if v.verified is None:  # FIRE's cap that Newton did not balance, or no network: as is
             return reason, m
         self.finished = v
-        done = v.verified
+        done, pos = v.verified, v.packing.positions
         return FORCE_TOLERANCE, dataclasses.replace(
             m,
             contacts=v.contacts,
             elastic_energy=v.energy,
             max_overlap=v.max_overlap,
             pressure=v.pressure,
-            residual_force=v.residual,
+            # from the stored positions, as after FIRE (Newton's own: newton_residual)
+            residual_force=stored_force_ratio(pos, v.packing.diameters, v.packing.L, spec.k_n),
             newton_iterations=done.newton_iterations,
             escapes=done.escapes,
+            newton_residual=done.residual,
             lowest_eigenvalue=done.lowest_eigenvalue,
         )
 

@@ -1,19 +1,21 @@
-"""Whether a static state is a minimum, and the way down from one that is not.
+"""Whether a static state is a minimum, a saddle or marginal, from the factorisation of its pinned
+network Hessian that the Newton finish (sim.newton) leaves.
 
-After a Newton finish (sim.newton) the factorisation of the pinned network Hessian is at hand:
-its inertia (negative pivots) counts the unstable directions exactly, and with it the lowest
-eigenvalues cost a few solves:
-- a positive definite pinned H: H^+ (the inverse orthogonally to the two translations) is
-  applied as P (pinned solve) P, P the projection off the translations (response.
-  non_affine_solve's argument: a right-hand side orthogonal to them is solved exactly with one
-  disk pinned), and Lanczos on H^+ gives 1 / the lowest non-trivial eigenvalues of H;
-- an indefinite one was factorised shifted, H + mu I positive definite (newton.factorise):
-  shift-invert about -mu gives the eigenvalues of the pinned H nearest -mu, its most negative
-  ones, with their vectors: directions of negative curvature of the energy.
-Eigenvalues are of the Hessian, in units of k_n (m_u/t_u^2), not of the dynamical matrix.
-
-escape_direction turns the most negative mode into an (N, 2) step; the caller (quasistatic)
-steps along it with a line search on the energy and minimises again.
+The translations are exactly in the kernel of H, so pinning one disk does not change the energy's
+second variation on the rest: the pinned H is positive definite if and only if H is positive
+semi-definite with the translations as its only zero modes. Its inertia (the signs of the
+pivots of an LDL^T, newton.factorise) is therefore the state's:
+- MINIMUM: the unshifted factorisation is trusted (diagonal pivots only) with every pivot
+  positive and none near zero. Its lowest non-trivial eigenvalue is then exact and cheap: H^+
+  (the inverse orthogonally to the translations) is applied as P (pinned solve) P, P the
+  projection off the translations (a right-hand side orthogonal to them is solved exactly with
+  one disk pinned, as in response.non_affine_solve), and Lanczos on H^+ gives 1 / lambda_min;
+- SADDLE: H + mu I had to be factorised instead (newton.factorise: the smallest mu that makes it
+  positive definite), and shift-invert about -mu finds an eigenvalue of the pinned H below
+  -ZERO k_n, with its vector: a direction of negative curvature of the energy;
+- MARGINAL: neither (near-zero pivots, extra zero modes such as a network in disconnected
+  pieces, or pivots SuperLU took off the diagonal): no verdict either way.
+Eigenvalues are of the Hessian, in m_u/t_u^2 (the units of k_n), not of the dynamical matrix.
 """
 
 from __future__ import annotations
@@ -24,45 +26,50 @@ import numpy as np
 from scipy.sparse.linalg import LinearOperator, eigsh
 
 from jamsweep.sim.mechanics.network import Network
-from jamsweep.sim.newton import Factor, Geometry, Pairs, energy
+from jamsweep.sim.newton import Factor
 
-LOWEST = 1  # eigenvalues reported (the lowest alone: a third fewer solves than three)
-STEPS = 2.0 ** np.arange(-12, 3)  # escape steps, in units of the smallest diameter
+MINIMUM = "minimum"
+SADDLE = "saddle"
+MARGINAL = "marginal"
+ZERO = 1e-12  # of k_n: an eigenvalue (or pivot) within this of zero is not a sign
 
 
 @dataclass(frozen=True)
 class Stability:
-    """negative: unstable directions (negative pivots of the pinned H); lowest: its lowest
-    eigenvalues (non-trivial, translations removed, for a stable state; the pinned H's most
-    negative for an unstable one), ascending; mode: (2n,) the lowest's vector on the network
-    (pinned disk zero) where it is negative, else None."""
+    """verdict: MINIMUM, SADDLE or MARGINAL; negative: negative pivots of the pinned H (-1 where
+    it could not be factorised); lowest: the lowest non-trivial eigenvalue of H for a minimum,
+    the pinned H's most negative for a saddle, NaN otherwise; mode: (2n,) that eigenvalue's
+    vector on the network (pinned disk zero) for a saddle, else None."""
 
+    verdict: str
     negative: int
-    lowest: np.ndarray
+    lowest: float
     mode: np.ndarray | None
 
     @property
     def is_minimum(self) -> bool:
-        return self.negative == 0
+        return self.verdict == MINIMUM
 
 
-def stability(net: Network, factor: Factor, count: int = LOWEST) -> Stability:
+def stability(net: Network, factor: Factor) -> Stability:
     """The stability of the network whose pinned Hessian `factor` factorises."""
     size = 2 * net.n
-    count = min(count, size - 3)
-    if count < 1:
-        return Stability(factor.negative, np.empty(0), None)
+    if size <= 4:  # one or two disks pinned: no eigenvalue problem left
+        verdict = MINIMUM if factor.shift == 0.0 else MARGINAL
+        return Stability(verdict, factor.negative, float("nan"), None)
     start = np.random.default_rng(0).standard_normal(size - 2)  # ARPACK's own start is random
-    if factor.shift == 0.0:
+    if factor.shift == 0.0:  # trusted, every pivot positive (newton.factorise)
         op = LinearOperator((size, size), matvec=lambda b: _pseudo_inverse(factor, b))
-        inv = eigsh(op, k=count, which="LA", v0=np.concatenate([[0, 0], start]))[0]
-        return Stability(0, np.sort(1.0 / inv), None)
+        inv = eigsh(op, k=1, which="LA", v0=np.concatenate([[0, 0], start]))[0]
+        return Stability(MINIMUM, 0, float(1.0 / inv[0]), None)
     pinned = LinearOperator((size - 2, size - 2), matvec=factor.lu.solve)
-    shifted, vectors = eigsh(pinned, k=count, which="LA", v0=start)
-    values = 1.0 / shifted - factor.shift  # (H + mu)^-1 v = v / (lambda + mu)
-    order = np.argsort(values)
-    mode = np.concatenate([[0.0, 0.0], vectors[:, order[0]]])
-    return Stability(factor.negative, values[order], mode if values[order[0]] < 0 else None)
+    shifted, vectors = eigsh(pinned, k=1, which="LA", v0=start)
+    lowest = float(1.0 / shifted[0] - factor.shift)  # (H + mu)^-1 v = v / (lambda + mu)
+    if lowest < -ZERO * net.k_n:
+        return Stability(
+            SADDLE, factor.negative, lowest, np.concatenate([[0.0, 0.0], vectors[:, 0]])
+        )
+    return Stability(MARGINAL, factor.negative, float("nan"), None)
 
 
 def _pseudo_inverse(factor: Factor, b: np.ndarray) -> np.ndarray:
@@ -79,21 +86,7 @@ def _off_translations(v: np.ndarray) -> np.ndarray:
 
 
 def escape_direction(net: Network, mode: np.ndarray, n: int) -> np.ndarray:
-    """(N, 2) step along a negative mode of the network, the largest displacement 1."""
+    """(N, 2) step along a saddle's negative mode, the largest particle displacement 1."""
     step = np.zeros((n, 2))
     step[net.kept] = mode.reshape(-1, 2)
     return step / np.hypot(step[:, 0], step[:, 1]).max()
-
-
-def lowest_energy_step(pairs: Pairs, u: np.ndarray, step: np.ndarray, k_n: float, scale: float):
-    """u + s step for the s of +-STEPS x `scale` that lowers the energy most (None: none does).
-    Both signs are tried: a negative mode is a way down either way, not always as far."""
-    before = energy(Geometry.of(pairs, u), k_n)
-    best, best_u = before, None
-    for sign in (1.0, -1.0):
-        for s in STEPS * scale:
-            trial = u + sign * s * step
-            e = energy(Geometry.of(pairs, trial), k_n)
-            if e < best:
-                best, best_u = e, trial
-    return best_u
