@@ -172,8 +172,9 @@ def test_the_check_leaves_a_verified_minimum_bitwise_unchanged(jammed):
 
 def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum(tmp_path):
     """finish: newton: the state is complete, balanced to 1e-12 (or the round-off floor) and a
-    minimum, its finish stored in /final; made twice, bitwise the same. The default finish
-    keeps the run ids of the files made before the option."""
+    minimum, its finish stored in /final, and the chain's base (the minimum at phi_j_hi) a
+    verified minimum; made twice, bitwise the same. The default finish keeps the run ids of
+    the files made before the option."""
     from jamsweep.campaign.store import read_run, write_run
 
     spec = quasistatic_spec(finish="newton")
@@ -182,8 +183,15 @@ def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum
     f = res.final
     assert f.lowest_eigenvalue > 0 and f.escapes >= 0 and f.newton_iterations >= 1
     assert f.residual_force <= 1e-10
+    assert res.extra.phi_j_hi_verified == 1  # the chain's base, a verified minimum too
+    jp = res.jamming_point
+    fin = newton_finish(jp.positions, res.diameters, jp.box_length, spec.k_n)
+    assert stability(fin.network, fin.factor).verdict == MINIMUM
     a = read_run(write_run(tmp_path / "a", res))
     b = read_run(write_run(tmp_path / "b", run_scene(spec)))
+    from jamsweep.sim.chain import origin_from_file
+
+    assert origin_from_file(a).verified == 1 and a["attrs"]["phi_j_hi_verified"] == 1
     assert np.array_equal(a["final/positions"], b["final/positions"])
     assert a["final@attrs"] == b["final@attrs"]
     assert "finish" not in quasistatic_spec().identity()["quasistatic"]

@@ -204,8 +204,9 @@ def qs_campaign(tmp_path, name="qs", seeds=(1, 2), n=128, quasistatic=None, **gr
         "protocol": "quasistatic",
         "system": {"n_particles": n},
         "grid": {"rho": [1.4], "seeds": list(seeds), "delta_phi": CAMPAIGN_DPHI, **grid},
-        "quasistatic": quasistatic or {},
     }
+    if quasistatic:
+        cfg["quasistatic"] = quasistatic
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(cfg))
     return path

@@ -135,6 +135,14 @@ ROOT: tuple[Attr, ...] = (
         _extra("phi_j_trials"),
     ),
     Attr(
+        "phi_j_hi_verified", "int", "",
+        _QS + "with `finish: newton`: 1 if the minimum at `phi_j_hi` that the chain is "
+        "compressed from was made a verified minimum (FIRE to `force_tolerance`, the Newton "
+        "finish and the check), 0 if it unjammed or failed there (it is then the search's own, "
+        "balanced to `decide_tolerance`)",
+        _extra("phi_j_hi_verified"),
+    ),
+    Attr(
         "origin_seconds", "float", "s",
         _QS + "wall time of the chain's start bisection and φ_J search (not in `wall_seconds`)",
         _extra("origin_seconds"),

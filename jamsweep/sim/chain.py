@@ -110,9 +110,10 @@ class Origin:
     start_initial: np.ndarray  # its growth path's t = 0 positions, in the start's box
     start_growth_steps: int
     seconds: float  # wall time of the start bisection and the phi_J search
+    verified: int | None = None  # finish: newton: 1 if jamming_point is a verified minimum
 
     def attrs(self) -> dict:
-        return dict(
+        out = dict(
             phi_j=self.phi_j,
             phi_j_lo=self.phi_lo,
             phi_j_hi=self.phi_hi,
@@ -122,6 +123,7 @@ class Origin:
             start_growth_steps=self.start_growth_steps,
             origin_seconds=self.seconds,
         )
+        return out if self.verified is None else out | {"phi_j_hi_verified": self.verified}
 
 
 def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> Origin:
@@ -140,17 +142,39 @@ def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> 
         first_step=q.first_step,
         marginal=q.marginal,
     )
+    base, verified = jp.minimum.packing, None
+    if q.finish == "newton":
+        base, verified = verified_base(spec, base, stop_check)
     return Origin(
         phi_j=jp.phi_j,
         phi_lo=jp.phi_lo,
         phi_hi=jp.phi_hi,
         trials=len(jp.evaluations),
-        jamming_point=jp.minimum.packing,
+        jamming_point=base,
         start=start,
         start_initial=res.initial_positions,
         start_growth_steps=res.steps_growth,
         seconds=time.perf_counter() - t0,
+        verified=verified,
     )
+
+
+def verified_base(
+    spec: RunSpec, packing: qs.Packing, stop_check: Callable[[], None] | None
+) -> tuple[qs.Packing, int]:
+    """With finish: newton, the chain's base (the search's lowest jammed minimum, balanced only
+    to decide_tolerance: at N = 1024 a saddle in 3 of 3 samples) minimised as a state is and
+    verified: (that minimum, 1); where it unjams or fails, (the search's own, 0)."""
+    q = spec.quasistatic
+    _, minimise = minimisers(spec)
+    m = minimise(packing, stop_check)
+    try:
+        v = verified_minimum(minimise, m, q.finish_tolerance, q.max_escapes, stop_check)
+    except SimulationFailure:
+        return packing, 0
+    if v.verdict == qs.JAMMED and v.verified is not None:
+        return v.packing, 1
+    return packing, 0
 
 
 def bisected_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneResult:
@@ -284,6 +308,7 @@ def origin_from_file(data: dict) -> Origin:
         start_initial=data["initial/positions"],
         start_growth_steps=int(a["start_growth_steps"]),
         seconds=float(a.get("origin_seconds", 0.0)),
+        verified=int(a["phi_j_hi_verified"]) if "phi_j_hi_verified" in a else None,
     )
 
 

@@ -85,6 +85,7 @@ class StateAttrs:
     phi_j_lo: float | None = None
     phi_j_hi: float | None = None
     phi_j_trials: int | None = None
+    phi_j_hi_verified: int | None = None  # finish: newton: the chain's base made a minimum
     start_phi: float | None = None
     start_box_length: float | None = None
     start_growth_steps: int | None = None
