@@ -140,7 +140,7 @@ ROOT: tuple[Attr, ...] = (
         "compressed from was made a verified minimum (FIRE to `force_tolerance`, the Newton "
         "finish and the check), 0 if it unjammed or failed there (it is then the search's own, "
         "balanced to `decide_tolerance`)",
-        _extra("phi_j_hi_verified"),
+        _extra("phi_j_hi_verified"), table=True,
     ),
     Attr(
         "origin_seconds", "float", "s",

@@ -51,7 +51,8 @@ REACH = 1.25  # candidate pairs: centres closer than REACH x the largest diamete
 MOVED = 0.05  # of the smallest diameter: a displacement beyond it leaves the candidate pairs
 SHIFTS = 1e-8 * 10.0 ** np.arange(9)  # mu / k_n tried where H is indefinite
 HALVINGS = 12  # line search
-CAGE_SWEEPS = 200  # Jacobi sweeps of the rattlers' relaxation
+CAGE_SWEEPS = 200  # block-Jacobi sweeps of the rattlers' relaxation, on their own pairs
+CAGE_SHIFT = 1e-3  # of k_n, on a rattler's own 2 x 2 stiffness
 
 
 @dataclass(frozen=True)
@@ -314,22 +315,32 @@ def _line_search(pairs, u, g, step, k_n, kept, floor):
 
 def _relax_cages(pairs, u, g, k_n, kept, floor):
     """The rattlers (not in `kept`; None: find them) moved in their cages until their own
-    forces are below `floor` (Jacobi steps F / (k_n x contacts), the network fixed)."""
+    forces are below `floor`, the network fixed: block-Jacobi Newton steps A_i^-1 F_i, A_i the
+    stiffness of rattler i's own contacts (sum of k_n n n^T, + CAGE_SHIFT k_n I for a rattler
+    whose contacts are parallel), on the pairs that touch a rattler only. Plain steps
+    F / (k_n x contacts) crawl where two contacts nearly face each other (0.98 a sweep)."""
     loose = ~(kept_of(pairs, g) if kept is None else kept)
     if not loose.any():
         return u, g
+    near = loose[pairs.i] | loose[pairs.j]
+    cage = Pairs(
+        pairs.i[near], pairs.j[near], pairs.r0[near], pairs.d0[near], pairs.gap0[near], pairs.n
+    )
+    u = u.copy()
+    gc = Geometry.of(cage, u)
     for _ in range(CAGE_SWEEPS):
-        touch = g.overlap > 0
-        count = np.bincount(pairs.i[touch], minlength=pairs.n) + np.bincount(
-            pairs.j[touch], minlength=pairs.n
-        )
-        f = forces(pairs, g, k_n)
-        moving = loose & (count > 0)
-        if not moving.any():
+        touch = gc.overlap > 0
+        f = forces(cage, gc, k_n)
+        moving = loose & (np.bincount(cage.i[touch], minlength=cage.n) > 0)
+        moving |= loose & (np.bincount(cage.j[touch], minlength=cage.n) > 0)
+        if not moving.any() or np.hypot(f[moving, 0], f[moving, 1]).max() <= floor:
             break
-        if np.hypot(f[moving, 0], f[moving, 1]).max() <= floor:
-            break
-        u = u.copy()
-        u[moving] += f[moving] / (k_n * count[moving])[:, None]
-        g = Geometry.of(pairs, u)
-    return u, g
+        n = gc.r[touch] / gc.distance[touch][:, None]
+        nn = k_n * n[:, :, None] * n[:, None, :]
+        stiff = np.zeros((cage.n, 2, 2))
+        np.add.at(stiff, cage.i[touch], nn)
+        np.add.at(stiff, cage.j[touch], nn)
+        a = stiff[moving] + CAGE_SHIFT * k_n * np.eye(2)
+        u[moving] += np.linalg.solve(a, f[moving][:, :, None])[:, :, 0]
+        gc = Geometry.of(cage, u)
+    return u, Geometry.of(pairs, u)
