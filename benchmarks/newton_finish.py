@@ -3,7 +3,8 @@ quasistatic chains (fixed seeds; the origin from one growth run, `quasistatic.st
 
     python benchmarks/newton_finish.py                                  # N = 1024, 2 samples
     python benchmarks/newton_finish.py --sizes 1024 4096 --samples 3 --delta-phi 1e-5 1e-4 1e-3 1e-2
-    python benchmarks/newton_finish.py --markdown docs/bench/newton/*.csv   # the page's summary
+    python benchmarks/newton_finish.py --markdown docs/bench/newton/N*.csv   # the page's summary
+    python benchmarks/newton_finish.py --chains results/quasistatic-newton --out chains.csv
 
 For each state, compressed from the FIRE state below it (so both finishes start from the same
 packing): FIRE's steps and seconds to `force_tolerance` (1e-6), then the finish's seconds
@@ -131,6 +132,42 @@ def summary_markdown(table) -> str:
     return "\n".join(lines)
 
 
+CHAIN_COLUMNS = [
+    "run_id", "seed", "delta_phi", "status", "stop_reason", "final_newton_iterations",
+    "final_escapes", "final_newton_residual", "final_residual_force", "final_lowest_eigenvalue",
+    "phi_j_hi_verified",
+]  # fmt: skip
+
+
+def chain_table(directory: str):
+    """Per state of a finished campaign with `finish: newton`, what its run file says."""
+    import glob
+
+    import pandas as pd
+
+    from jamsweep.campaign.store import read_row
+
+    rows = [read_row(p) for p in sorted(glob.glob(f"{directory}/runs/*.h5"))]
+    return pd.DataFrame(rows)[CHAIN_COLUMNS].sort_values(["seed", "delta_phi"])
+
+
+def chains_markdown(table) -> str:
+    """The page's summary of whole chains made with the finish."""
+    it = table["final_newton_iterations"].value_counts().sort_index()
+    counts = ", ".join(f"{n} iterations: {c}" for n, c in it.items())
+    complete = int((table["status"] == "complete").sum())
+    return (
+        "| states | complete | Newton iterations | escapes | largest Newton ratio | lowest "
+        "eigenvalue, m_u/t_u² | bases verified |\n|---|---|---|---|---|---|---|\n"
+        f"| {len(table)} | {complete} | {counts} | {int(table['final_escapes'].sum())} | "
+        f"{table['final_newton_residual'].max():.1e} | "
+        f"{table['final_lowest_eigenvalue'].min():.3g} – "
+        f"{table['final_lowest_eigenvalue'].max():.3g} | "
+        f"{int(table.groupby('seed')['phi_j_hi_verified'].min().sum())} of "
+        f"{table['seed'].nunique()} |"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1024])
@@ -139,9 +176,16 @@ def main() -> None:
     ap.add_argument("--continue-steps", type=int, default=200_000, help="FIRE to 1e-12 cap")
     ap.add_argument("--out", help="also write the table to this CSV file")
     ap.add_argument("--markdown", nargs="+", help="print the summary of these CSV tables, only")
+    ap.add_argument("--chains", help="a campaign made with finish: newton: its table, to --out")
     args = ap.parse_args()
     import pandas as pd
 
+    if args.chains:
+        table = chain_table(args.chains)
+        if args.out:
+            table.to_csv(args.out, index=False)
+        print(chains_markdown(table))
+        return
     if args.markdown:
         print(summary_markdown(pd.concat([pd.read_csv(f) for f in args.markdown])))
         return
