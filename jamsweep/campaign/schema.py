@@ -144,7 +144,8 @@ ROOT: tuple[Attr, ...] = (
     ),
     Attr(
         "origin_seconds", "float", "s",
-        _QS + "wall time of the chain's start bisection and φ_J search (not in `wall_seconds`)",
+        _QS + "wall time of the chain's start bisection and φ_J search, and with `finish: newton` "
+        "its base's verification (not in `wall_seconds`)",
         _extra("origin_seconds"),
     ),
     *(
