@@ -47,10 +47,11 @@ def network_shift(a, b, kept, L: float) -> float:
 
 def network(m, k_n: float) -> np.ndarray:
     """(N,) mask of the load-bearing particles of a minimum (rattlers out)."""
-    from jamsweep.sim.newton import newton_finish
+    from jamsweep.sim.newton import Geometry, candidate_pairs, kept_of
 
     p = m.packing
-    return newton_finish(p.positions, p.diameters, p.L, k_n).network.kept
+    pairs = candidate_pairs(p.positions, p.diameters, p.L)
+    return kept_of(pairs, Geometry.of(pairs, np.zeros_like(p.positions)))
 
 
 def contacts(packing, k_n: float) -> int:

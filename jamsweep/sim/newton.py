@@ -38,7 +38,7 @@ from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
 from jamsweep.sim import observables
-from jamsweep.sim.mechanics.network import Network, as_box
+from jamsweep.sim.mechanics.network import Network, as_box, network_of_contacts
 from jamsweep.sim.mechanics.response import hessian
 
 CONVERGED = "converged"
@@ -123,12 +123,12 @@ def _mean_force(g: Geometry, k_n: float) -> float:
     return float(k_n * g.overlap[touch].mean()) if touch.any() else 0.0
 
 
-def force_ratio(pairs: Pairs, g: Geometry, k_n: float) -> float:
-    """max_i |F_i| / the mean contact force (0 without contacts)."""
+def force_ratio(pairs: Pairs, g: Geometry, k_n: float, f: np.ndarray | None = None) -> float:
+    """max_i |F_i| / the mean contact force (0 without contacts); `f`: the forces, if known."""
     mean = _mean_force(g, k_n)
     if mean == 0.0:
         return 0.0
-    f = forces(pairs, g, k_n)
+    f = forces(pairs, g, k_n) if f is None else f
     return float(np.hypot(f[:, 0], f[:, 1]).max() / mean)
 
 
@@ -150,21 +150,8 @@ def stored_force_ratio(positions: np.ndarray, diameters: np.ndarray, box, k_n: f
 
 def network_of(pairs: Pairs, g: Geometry, k_n: float, box, diameters) -> Network:
     """The rattler-free contact network of the geometry (mechanics.network's definition)."""
-    touch = g.overlap > 0
-    a, c = pairs.i[touch], pairs.j[touch]
-    kept = kept_of(pairs, g)
-    live = kept[a] & kept[c]
-    index = np.cumsum(kept) - 1
-    return Network(
-        i=index[a[live]],
-        j=index[c[live]],
-        r=g.r[touch][live],
-        overlap=g.overlap[touch][live],
-        k_n=float(k_n),
-        box=as_box(box),
-        kept=kept,
-        masses=np.asarray(diameters, float)[kept] ** 2,
-    )
+    t = g.overlap > 0
+    return network_of_contacts(pairs.i[t], pairs.j[t], g.r[t], g.overlap[t], diameters, k_n, box)
 
 
 @dataclass(frozen=True)
@@ -254,7 +241,8 @@ def newton_finish(
     g = Geometry.of(pairs, u)
     floor = 0.1 * tolerance * _mean_force(g, k_n)  # the rattlers' own forces, absolute
     u, g = _relax_cages(pairs, u, g, k_n, None, floor)
-    residual = force_ratio(pairs, g, k_n)
+    f = forces(pairs, g, k_n)  # at the current point, once
+    residual = force_ratio(pairs, g, k_n, f)
     reason, it, net, factor = MAX_ITERATIONS, 0, None, None
     limit = MOVED * float(diameters.min())
     while True:
@@ -271,17 +259,17 @@ def newton_finish(
         if factor is None:
             reason = STALLED
             break
-        step = _newton_step(net, factor, forces(pairs, g, k_n), pairs.n)
-        found = _line_search(pairs, u, g, step, k_n, net.kept, floor)
+        step = _newton_step(net, factor, f, pairs.n)
+        found = _line_search(pairs, u, step, k_n, net.kept, floor, np.linalg.norm(f))
         it += 1
         if found is None:
             reason = FLOOR
             break
-        u, g = found
+        u, g, f = found
         if np.abs(u).max() > limit:
             reason = STALLED
             break
-        residual = force_ratio(pairs, g, k_n)
+        residual = force_ratio(pairs, g, k_n, f)
     out = np.mod(x0 + u, b)
     out[out >= b] = 0.0
     return Finish(out, reason, it, residual, net, factor)
@@ -297,19 +285,15 @@ def _newton_step(net: Network, factor: Factor, f: np.ndarray, n: int) -> np.ndar
     return step
 
 
-def _norm(pairs: Pairs, g: Geometry, k_n: float) -> float:
-    return float(np.linalg.norm(forces(pairs, g, k_n)))
-
-
-def _line_search(pairs, u, g, step, k_n, kept, floor):
-    """(u, geometry) after the largest step 2^-k x `step` (cages relaxed) that lowers |F|."""
-    before = _norm(pairs, g, k_n)
+def _line_search(pairs, u, step, k_n, kept, floor, before: float):
+    """(u, geometry, forces) after the largest step 2^-k x `step` (cages relaxed) that takes
+    |F| below `before`; None if none does."""
     for k in range(HALVINGS):
         trial = u + step * 0.5**k
-        gt = Geometry.of(pairs, trial)
-        trial, gt = _relax_cages(pairs, trial, gt, k_n, kept, floor)
-        if _norm(pairs, gt, k_n) < before:
-            return trial, gt
+        trial, gt = _relax_cages(pairs, trial, Geometry.of(pairs, trial), k_n, kept, floor)
+        ft = forces(pairs, gt, k_n)
+        if np.linalg.norm(ft) < before:
+            return trial, gt, ft
     return None
 
 

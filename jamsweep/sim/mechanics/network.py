@@ -75,21 +75,40 @@ def contact_network(
     d = np.hypot(r[:, 0], r[:, 1])
     delta = 0.5 * (diam[a] + diam[c]) - d
     touch = delta > 0
-    a, c, r, delta = a[touch], c[touch], r[touch], delta[touch]
+    return network_of_contacts(
+        a[touch], c[touch], r[touch], delta[touch], diam, k_n, b, rattlers=rattlers
+    )
+
+
+def network_of_contacts(
+    i: np.ndarray,
+    j: np.ndarray,
+    r: np.ndarray,
+    overlap: np.ndarray,
+    diameters: np.ndarray,
+    k_n: float,
+    box,
+    rattlers: bool = True,
+) -> Network:
+    """The Network of contacts (ends i, j in particle order, vectors r from i to j, overlaps
+    > 0) among len(diameters) particles: the rattlers removed first (with `rattlers` True),
+    the kept particles renumbered 0 ... n-1. sim.newton builds its networks with it too."""
+    diam = np.asarray(diameters, float)
     n = len(diam)
     kept = np.ones(n, bool)
     if rattlers:
-        found = observables.Contacts(i=a, j=c, distance=d[touch], overlap=delta, n=n)
+        distance = np.hypot(r[:, 0], r[:, 1])
+        found = observables.Contacts(i=i, j=j, distance=distance, overlap=overlap, n=n)
         kept = observables.remove_rattlers(found)
-    live = kept[a] & kept[c]
+    live = kept[i] & kept[j]
     index = np.cumsum(kept) - 1  # position of each kept particle among the kept
     return Network(
-        i=index[a[live]],
-        j=index[c[live]],
+        i=index[i[live]],
+        j=index[j[live]],
         r=r[live],
-        overlap=delta[live],
+        overlap=overlap[live],
         k_n=float(k_n),
-        box=b,
+        box=as_box(box),
         kept=kept,
         masses=diam[kept] ** 2,
     )
