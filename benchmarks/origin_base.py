@@ -1,7 +1,8 @@
 """Is a quasistatic chain's base a minimum? The phi_J search's lowest jammed minimum (at
 phi_j_hi, balanced only to decide_tolerance) checked as it is, then minimised as a state is
 (FIRE to force_tolerance) and put through the Newton finish and the check, as `finish: newton`
-does before the states are compressed from it (sim.chain.verified_base).
+does to every jammed trial of the search (sim.finish.finished_trials). The search here is
+`finish: fire`'s, with trials balanced only to decide_tolerance.
 
     python benchmarks/origin_base.py 1024 --seeds 1 2 3
 

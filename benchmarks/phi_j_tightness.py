@@ -3,11 +3,15 @@
 with tighter ones, per sample: phi_J, its bracket, the trials, the seconds, and whether the
 base (the minimum at phi_j_hi) is a minimum as the search leaves it (the Newton finish's check,
 sim.finish). The issue-32 question: are the trials' verdicts tight enough to resolve phi_J to
-quasistatic.resolution (1e-7)? The growth start's own FIRE minimisation also uses
+quasistatic.resolution (1e-7)? With `--finish newton` every jammed trial is minimised on to
+force_tolerance and finished by Newton (sim.finish.finished_trials), and `--force-tolerances`
+varies that balance too. The growth start's own FIRE minimisation also uses
 decide_tolerance (chain.start_sample); here it is held at the first tolerance's, so that every
 search starts from the same packing and only the trials differ.
 
     python benchmarks/phi_j_tightness.py 1024 --seeds 1 2 3 --tolerances 1e-3 1e-4 1e-5
+    python benchmarks/phi_j_tightness.py 1024 --finish newton --tolerances 1e-3 1e-4 \
+        --force-tolerances 1e-6 1e-8
 """
 
 from __future__ import annotations
@@ -27,6 +31,8 @@ def main() -> None:
     ap.add_argument("n", type=int)
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--tolerances", type=float, nargs="+", default=[1e-3, 1e-4, 1e-5])
+    ap.add_argument("--finish", choices=["fire", "newton"], default="fire")
+    ap.add_argument("--force-tolerances", type=float, nargs="+", default=[1e-6])
     args = ap.parse_args()
     start_sample = chain.start_sample
 
@@ -37,13 +43,18 @@ def main() -> None:
     chain.start_sample = same_start
     for seed in args.seeds:
         first = None
-        for tol in args.tolerances:
+        for tol, force in ((t, f) for t in args.tolerances for f in args.force_tolerances):
             cfg = parse_config(
                 {
                     "protocol": "quasistatic",
                     "system": {"n_particles": args.n},
                     "grid": {"rho": [1.4], "seeds": [seed], "delta_phi": [1e-5]},
-                    "quasistatic": {"start": "growth", "decide_tolerance": tol},
+                    "quasistatic": {
+                        "start": "growth",
+                        "decide_tolerance": tol,
+                        "force_tolerance": force,
+                        "finish": args.finish,
+                    },
                 }
             )
             (spec,) = expand_grid(cfg)
@@ -55,7 +66,8 @@ def main() -> None:
             verdict = stability(fin.network, fin.factor).verdict if fin.factor else fin.reason
             first = o.phi_j if first is None else first
             print(
-                f"N {args.n} seed {seed} decide_tolerance {tol:.0e}: phi_J {o.phi_j:.9f} "
+                f"N {args.n} seed {seed} decide_tolerance {tol:.0e} force_tolerance {force:.0e} "
+                f"finish {args.finish}: phi_J {o.phi_j:.9f} "
                 f"(shift {o.phi_j - first:+.1e}), bracket [{o.phi_lo:.9f}, {o.phi_hi:.9f}], "
                 f"{o.trials} trials, {seconds:.1f} s; base: {verdict}",
                 flush=True,

@@ -198,6 +198,49 @@ def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum
     assert spec.identity()["quasistatic"]["finish"] == "newton"
 
 
+def test_the_phi_j_searchs_jammed_trials_are_finished_verified_minima():
+    """finish: newton in the phi_J search (sim.finish.finished_trials): every jammed trial is a
+    minimum balanced to 1e-12, so phi_J, the zero of the p -> 0 line through the two lowest,
+    is theirs: the same (to the resolution) when the trials' FIRE balance tightens 100-fold,
+    since Newton finishes both into the same minima; the search's loose trials alone are not
+    minima balanced to 1e-12 at all."""
+    from jamsweep.sim import chain
+    from jamsweep.sim.finish import finished_trials
+
+    def search(spec):
+        q = spec.quasistatic
+        res = chain.grown_start(spec, None)
+        start = qs.Packing(res.final_positions, res.diameters, res.box_length)
+        decide, states = chain.minimisers(spec)
+        trial = finished_trials(decide, states, q.finish_tolerance, q.max_escapes)
+        seen = []
+
+        def recorded(packing):
+            seen.append(trial(packing))
+            return seen[-1]
+
+        return qs.find_jamming_point(start, recorded, q.resolution, q.first_step, q.marginal), seen
+
+    jp, seen = search(quasistatic_spec(finish="newton"))
+    assert [m.packing.phi for m in seen] == [e["phi"] for e in jp.evaluations]
+    for m in seen:  # jammed by the decider: finished (the search may call it marginal)
+        if m.verdict != qs.JAMMED:
+            continue
+        assert m.residual <= 1e-12 and m.verified is not None and m.verified.lowest_eigenvalue > 0
+        fin = newton_finish(m.packing.positions, m.packing.diameters, m.packing.L, 1.0)
+        assert stability(fin.network, fin.factor).verdict == MINIMUM
+    jammed = [m for m, e in zip(seen, jp.evaluations, strict=True) if e["verdict"] == qs.JAMMED]
+    assert len(jammed) >= 3 and len(seen) > len(jammed)  # decompressed until one unjammed
+    assert jp.minimum is jammed[-1]
+    a, b = sorted(jammed, key=lambda m: m.packing.phi)[:2]
+    zero = a.packing.phi - a.pressure * (b.packing.phi - a.packing.phi) / (b.pressure - a.pressure)
+    assert jp.phi_j == pytest.approx(zero, abs=1e-12)
+    tighter, _ = search(quasistatic_spec(finish="newton", force_tolerance=1e-8))
+    assert abs(tighter.phi_j - jp.phi_j) < 1e-7
+    loose = chain.minimisers(quasistatic_spec())[0](jp.minimum.packing.at(jp.phi_hi + 1e-4))
+    assert loose.residual > 1e-10
+
+
 def quasistatic_spec(**quasistatic):
     """The lowest state (delta_phi = 1e-3) of a 64-disk chain, started from one growth run."""
     from jamsweep.campaign.config import parse_config

@@ -137,15 +137,14 @@ ROOT: tuple[Attr, ...] = (
     Attr(
         "phi_j_hi_verified", "int", "",
         _QS + "with `finish: newton`: 1 if the minimum at `phi_j_hi` that the chain is "
-        "compressed from was made a verified minimum (FIRE to `force_tolerance`, the Newton "
-        "finish and the check), 0 if it unjammed or failed there (it is then the search's own, "
-        "balanced to `decide_tolerance`)",
+        "compressed from is a verified minimum (every jammed trial of the φ_J search is "
+        "minimised on to `force_tolerance`, finished by Newton and checked), 0 if it is not "
+        "(FIRE's step cap, where Newton did not balance it either)",
         _extra("phi_j_hi_verified"), table=True,
     ),
     Attr(
         "origin_seconds", "float", "s",
-        _QS + "wall time of the chain's start bisection and φ_J search, and with `finish: newton` "
-        "its base's verification (not in `wall_seconds`)",
+        _QS + "wall time of the chain's start bisection and φ_J search (not in `wall_seconds`)",
         _extra("origin_seconds"),
     ),
     *(

@@ -29,7 +29,7 @@ from jamsweep._version import RESULTS_VERSION, provenance
 from jamsweep.files import atomic_path
 from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
-from jamsweep.sim.finish import verified_minimum
+from jamsweep.sim.finish import finished_trials, verified_minimum
 from jamsweep.sim.progress import Series, Snapshots
 from jamsweep.sim.result import JammingPoint, Measures, SceneResult, StateAttrs
 from jamsweep.sim.scene import Scene
@@ -134,7 +134,9 @@ def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> 
     q = spec.quasistatic
     res = grown_start(spec, stop_check) if q.start == "growth" else bisected_start(spec, stop_check)
     start = qs.Packing(res.final_positions, res.diameters, res.box_length)
-    decide, _ = minimisers(spec)
+    decide, states = minimisers(spec)
+    if q.finish == "newton":  # every jammed trial finished and verified, the base with them
+        decide = finished_trials(decide, states, q.finish_tolerance, q.max_escapes)
     jp = qs.find_jamming_point(
         start,
         lambda packing: decide(packing, stop_check),  # stoppable before each FIRE chunk
@@ -142,39 +144,19 @@ def find_origin(spec: RunSpec, stop_check: Callable[[], None] | None = None) -> 
         first_step=q.first_step,
         marginal=q.marginal,
     )
-    base, verified = jp.minimum.packing, None
-    if q.finish == "newton":
-        base, verified = verified_base(spec, base, stop_check)
+    verified = None if q.finish == "fire" else int(jp.minimum.verified is not None)
     return Origin(
         phi_j=jp.phi_j,
         phi_lo=jp.phi_lo,
         phi_hi=jp.phi_hi,
         trials=len(jp.evaluations),
-        jamming_point=base,
+        jamming_point=jp.minimum.packing,
         start=start,
         start_initial=res.initial_positions,
         start_growth_steps=res.steps_growth,
         seconds=time.perf_counter() - t0,
         verified=verified,
     )
-
-
-def verified_base(
-    spec: RunSpec, packing: qs.Packing, stop_check: Callable[[], None] | None
-) -> tuple[qs.Packing, int]:
-    """With finish: newton, the chain's base (the search's lowest jammed minimum, balanced only
-    to decide_tolerance: at N = 1024 a saddle in 3 of 3 samples) minimised as a state is and
-    verified: (that minimum, 1); where it unjams or fails, (the search's own, 0)."""
-    q = spec.quasistatic
-    _, minimise = minimisers(spec)
-    m = minimise(packing, stop_check)
-    try:
-        v = verified_minimum(minimise, m, q.finish_tolerance, q.max_escapes, stop_check)
-    except SimulationFailure:
-        return packing, 0
-    if v.verdict == qs.JAMMED and v.verified is not None:
-        return v.packing, 1
-    return packing, 0
 
 
 def bisected_start(spec: RunSpec, stop_check: Callable[[], None] | None) -> SceneResult:

@@ -98,6 +98,33 @@ def verified_minimum(
     return dataclasses.replace(m, steps=steps)
 
 
+def finished_trials(
+    decide: qs.Minimiser, states: qs.Minimiser, tolerance: float, max_escapes: int
+) -> Callable[[qs.Packing, Callable[[], None] | None], qs.Minimum]:
+    """The phi_J search's trial with `finish: newton`: decided by `decide` (jammed at its loose
+    tolerance, its plateau or its cap; unjammed at its energy floor), and when jammed, minimised
+    on as a state is (FIRE to the states' tolerance, `states`, with the decider's energy floor:
+    one that loses its network on the way is unjammed by the same rule) and made a verified
+    minimum. So the search's minima, the p -> 0 line through them and the chain's base are
+    true minima (docs/protocol.md): with trials balanced only to decide_tolerance, phi_J moved
+    by up to 5e-5 as that tolerance tightened (docs/bench/newton.md). A trial that cannot be
+    made a minimum (a saddle still, or marginal) counts as not jammed (qs.MARGINAL)."""
+    tight = dataclasses.replace(states, energy_floor=decide.energy_floor)
+
+    def trial(packing: qs.Packing, stop_check: Callable[[], None] | None = None) -> qs.Minimum:
+        m = decide(packing, stop_check)
+        if m.verdict != qs.JAMMED:
+            return m
+        first = tight(m.packing, stop_check)
+        try:
+            v = verified_minimum(tight, first, tolerance, max_escapes, stop_check)
+        except SimulationFailure:
+            v = dataclasses.replace(first, verdict=qs.MARGINAL)
+        return dataclasses.replace(v, steps=m.steps + v.steps)
+
+    return trial
+
+
 def lowest_energy_step(
     positions: np.ndarray, p: qs.Packing, step: np.ndarray, k_n: float
 ) -> qs.Packing | None:
