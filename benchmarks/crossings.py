@@ -25,6 +25,7 @@ CAMPAIGNS = {
     "quasistatic": {
         "protocol": "quasistatic",
         "grid": {"rho": [1.4], "seeds": [1], "delta_phi": [1e-3]},
+        "quasistatic": {"start": "bisection", "finish": "fire"},  # results version 2's defaults
     },
 }
 WINGS = ("jamsweep.campaign", "jamsweep.sim")

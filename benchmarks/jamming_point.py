@@ -73,6 +73,7 @@ def main() -> None:
             "protocol": "quasistatic",
             "system": {"n_particles": 64},
             "grid": {"delta_phi": [1e-3]},
+            "quasistatic": {"start": "bisection", "finish": "fire"},
         }
     )
     try:  # compile (or load) the kernels outside the timings
@@ -93,6 +94,8 @@ def main() -> None:
                 "protocol": "quasistatic",
                 "system": {"n_particles": args.n},
                 "grid": {"rho": [args.rho], "seeds": [seed], "delta_phi": dphis},
+                # results version 2's defaults, which the committed tables were made with
+                "quasistatic": {"start": "bisection", "finish": "fire"},
             }
         )
         specs = expand_grid(cfg)
@@ -187,7 +190,7 @@ def origin_table(sizes: list[int], rho: float, seeds: list[int], bisection_max_n
                 "protocol": "quasistatic",
                 "system": {"n_particles": n},
                 "grid": {"rho": [rho], "seeds": [seed], "delta_phi": [1e-3]},
-                "quasistatic": {"start": start},
+                "quasistatic": {"start": start, "finish": "fire"},  # as the tables were made
             }
         )
         return expand_grid(cfg)[0]

@@ -41,6 +41,7 @@ def state(n: int):
             "protocol": "quasistatic",
             "system": {"n_particles": base},
             "grid": {"seeds": [1], "delta_phi": [1e-3]},
+            "quasistatic": {"start": "bisection", "finish": "fire"},  # as the tables were made
         }
     )
     spec = expand_grid(cfg)[0]

@@ -33,7 +33,8 @@ def spec_for(n: int, seed: int, delta_phi: list[float]):
             "protocol": "quasistatic",
             "system": {"n_particles": n},
             "grid": {"rho": [1.4], "seeds": [seed], "delta_phi": delta_phi},
-            "quasistatic": {"start": "growth"},
+            # FIRE's chain (the origin's search too): the finish is applied state by state here
+            "quasistatic": {"start": "growth", "finish": "fire"},
         }
     )
     return expand_grid(cfg)[0]

@@ -127,7 +127,7 @@ def main() -> None:
             "protocol": "quasistatic",
             "system": {"n_particles": n},
             "grid": {"rho": [1.4], "seeds": [1], "delta_phi": dphis},
-            "quasistatic": {"start": "growth"},
+            "quasistatic": {"start": "growth", "finish": "fire"},  # FIRE's chain, as measured
         }
     )
     spec = jamsweep.expand_grid(cfg)[0]

@@ -55,7 +55,7 @@ observables:                    # computed into /observables of every complete r
   gxi_fine_width: 2.0e-4        # their width (recorded with the result: /observables/gxi/edges)
   gxi_coarse_width: 0.01        # the other bins' width
 quasistatic:                    # protocol: quasistatic (docs/protocol.md)
-  start: bisection              # start packing: bisection (to the growth protocol's phi_c) | growth
+  start: growth                 # start packing: one growth run | bisection (to the growth protocol's phi_c)
   start_phi: 0.86               # growth: one growth run at this phi (at start_hi if not jammed)
   start_relax: fire             # growth: its end minimised by FIRE at once; relax: as relax: says (2x)
   start_lo: 0.80                # start packing: shared-path bisection between this (unjammed) ...
@@ -70,7 +70,8 @@ quasistatic:                    # protocol: quasistatic (docs/protocol.md)
   marginal: 2.0                 # balanced within this many resolutions of p = 0: not jammed
   force_tolerance: 1.0e-6       # each state: max|F_i| / mean contact force
   max_steps: 2000000            # FIRE steps per state
-  finish: fire                  # fire: FIRE's balance; newton: then Newton to finish_tolerance and a
-                                # stability check, saddles stepped off (docs/protocol.md)
+  finish: newton                # states and phi_J trials: newton: FIRE's balance, then Newton to
+                                # finish_tolerance and a stability check, saddles stepped off
+                                # (docs/protocol.md); fire: FIRE's balance alone
   finish_tolerance: 1.0e-12     # newton: max|F_i| / mean contact force
   max_escapes: 5                # newton: saddles stepped off before the state is failed

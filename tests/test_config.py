@@ -197,13 +197,19 @@ def test_plan_prints_grid(tmp_path):
 
 
 def test_the_resolved_config_loads_back_and_has_no_unused_new_keys():
-    """Run files store cfg.resolved(): a default config's has none of the N axis or growth
-    start keys (files as before them), and a config with N as an axis loads back from it."""
+    """Run files store cfg.resolved(): a default config's has none of the N axis keys, a
+    bisection start's none of the growth start's and a FIRE finish none of Newton's (files as
+    before them); the default growth start and Newton finish have theirs; a config with N as
+    an axis loads back from it."""
     from jamsweep.campaign.config import parse_config
 
     plain = Config().resolved()
     assert "n_particles" not in plain["grid"] and plain["system"]["n_particles"] == 1024
-    assert not {"start", "start_phi", "start_relax"} & set(plain["quasistatic"])
+    assert {"start", "start_phi", "start_relax", "finish"} <= set(plain["quasistatic"])
+    older = parse_config({"quasistatic": {"start": "bisection", "finish": "fire"}}).resolved()
+    assert not {"start", "start_phi", "start_relax", "finish", "max_escapes"} & set(
+        older["quasistatic"]
+    )
     axis = parse_config({"grid": {"n_particles": [64, 128]}, "quasistatic": {"start": "growth"}})
     back = parse_config(axis.resolved())
     assert back == axis and back.n_values() == [64, 128]

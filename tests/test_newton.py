@@ -173,8 +173,8 @@ def test_the_check_leaves_a_verified_minimum_bitwise_unchanged(jammed):
 def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum(tmp_path):
     """finish: newton: the state is complete, balanced to 1e-12 (or the round-off floor) and a
     minimum, its finish stored in /final, and the chain's base (the minimum at phi_j_hi) a
-    verified minimum; made twice, bitwise the same. The default finish keeps the run ids of
-    the files made before the option."""
+    verified minimum; made twice, bitwise the same. It is the default; the FIRE finish keeps
+    the run ids of the files made before the option."""
     from jamsweep.campaign.store import read_run, write_run
 
     spec = quasistatic_spec(finish="newton")
@@ -194,8 +194,9 @@ def test_a_quasistatic_state_with_the_newton_finish_is_a_stored_verified_minimum
     assert origin_from_file(a).verified == 1 and a["attrs"]["phi_j_hi_verified"] == 1
     assert np.array_equal(a["final/positions"], b["final/positions"])
     assert a["final@attrs"] == b["final@attrs"]
-    assert "finish" not in quasistatic_spec().identity()["quasistatic"]
+    assert "finish" not in quasistatic_spec(finish="fire").identity()["quasistatic"]
     assert spec.identity()["quasistatic"]["finish"] == "newton"
+    assert quasistatic_spec().run_id == spec.run_id  # the default since results version 3
 
 
 def test_the_phi_j_searchs_jammed_trials_are_finished_verified_minima():

@@ -279,8 +279,11 @@ def test_a_quasistatic_state_exports_each_frame_in_its_own_box(campaign, tmp_pat
         ("snapshot", "jamming_point"): (None, a["phi_j_hi"]),
         ("snapshot", "growth_end"): (a["start_box_length"], a["start_phi"]),
     }
-    f2_start_hi = read_run(path)["attrs"]["initial_fraction"] ** 2 * 0.9  # start_hi default
-    expected[("initial", None)] = (a["start_box_length"], f2_start_hi)
+    # the growth start's run grows from initial_fraction^2 of its phi to it
+    expected[("initial", None)] = (
+        a["start_box_length"],
+        a["initial_fraction"] ** 2 * a["start_phi"],
+    )
     for (frame, snapshot), (box, phi) in expected.items():
         atoms = ase.io.read(export(path, tmp_path / "f.xyz", "extxyz", frame, snapshot))
         assert np.isclose(atoms.info["phi"], phi, rtol=1e-9), (frame, snapshot)
@@ -375,7 +378,7 @@ def test_a_stop_during_the_origin_is_honoured_between_its_branches(tmp_path, mon
 
     monkeypatch.setattr(stopping.PROCESS, "requested", False)
     monkeypatch.setattr(shared.SharedPath, "branch", branch_then_stop)
-    cfg = qs_campaign(tmp_path, seeds=(1,))
+    cfg = qs_campaign(tmp_path, seeds=(1,), quasistatic={"start": "bisection"})
     (task,) = make_tasks(expand_grid(load_config(cfg)))
     rows = task.execute(tmp_path / "qs")
     assert len(branches) == 1
@@ -579,7 +582,7 @@ def test_a_chain_that_cannot_start_fails_every_state_once(tmp_path, monkeypatch)
     cfg = qs_campaign(tmp_path, seeds=(1,), n=64)
     text = cfg.read_text().replace(
         "protocol: quasistatic",
-        "protocol: quasistatic\nquasistatic: {start_lo: 0.88, start_hi: 0.9}",
+        "protocol: quasistatic\nquasistatic: {start: bisection, start_lo: 0.88, start_hi: 0.9}",
     )
     cfg.write_text(text)
     specs = expand_grid(load_config(cfg))
@@ -620,22 +623,24 @@ def test_shards_keep_each_chain_whole(tmp_path):
 
 
 def test_a_growth_start_is_the_growth_run_at_start_phi_and_keeps_the_default_ids(tmp_path):
-    """quasistatic.start: growth starts from one independent growth run at start_phi (bitwise
-    that run's final state), falls back to start_hi when that run is not jammed, and is part
-    of the run id; the default start's ids are those it had before the option existed."""
+    """quasistatic.start: growth (the default) starts from one independent growth run at
+    start_phi (bitwise that run's final state), falls back to start_hi when that run is not
+    jammed, and is part of the run id; a bisection start's ids are those it had before the
+    option existed (without its keys)."""
     from jamsweep.campaign.config import load_config
     from jamsweep.campaign.grid import expand_grid
     from jamsweep.sim import chain
 
-    default = expand_grid(load_config(qs_campaign(tmp_path, n=64, seeds=(3,))))[0]
-    ident = default.identity()["quasistatic"]
-    assert not {"start", "start_phi", "start_relax"} & set(ident)  # ids as before the option
     cfg = load_config(qs_campaign(tmp_path, n=64, seeds=(3,)))
-    grown = cfg.model_copy(
-        update={"quasistatic": cfg.quasistatic.model_copy(update={"start": "growth"})}
-    )
-    spec = expand_grid(grown)[0]
-    assert spec.run_id != default.run_id
+    spec = expand_grid(cfg)[0]
+    bisected = expand_grid(
+        cfg.model_copy(
+            update={"quasistatic": cfg.quasistatic.model_copy(update={"start": "bisection"})}
+        )
+    )[0]
+    ident = bisected.identity()["quasistatic"]
+    assert not {"start", "start_phi", "start_relax"} & set(ident)  # ids as before the option
+    assert spec.quasistatic.start == "growth" and spec.run_id != bisected.run_id
     assert "start_lo" not in spec.identity()["quasistatic"]  # never read by a growth start
     origin = chain.find_origin(spec)
     run = run_scene(spec.sample_spec().model_copy(update={"phi": 0.86}))
@@ -715,7 +720,8 @@ def test_reduce_leaves_out_states_that_stopped_at_the_fire_cap(tmp_path):
 
     cfg = qs_campaign(tmp_path, name="capped", seeds=(1, 2), n=64)
     data = yaml.safe_load(cfg.read_text())
-    data["quasistatic"] = {"max_steps": 800}  # these states take ~600-2000 FIRE steps
+    # these states take ~600-2000 FIRE steps; the FIRE finish (Newton balances capped ones)
+    data["quasistatic"] = {"max_steps": 800, "finish": "fire"}
     cfg.write_text(yaml.safe_dump(data))
     run_cli("run", cfg, "-j", "1")
     import h5py

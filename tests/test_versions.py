@@ -110,7 +110,7 @@ def test_every_file_records_its_versions_and_commit(made):
     directory, _ = made
     for path in sorted(directory.rglob("runs/*.h5")):
         attrs = read_run(path)["attrs"]
-        assert attrs["results_version"] == RESULTS_VERSION and read_info(path).results_version == 2
+        assert attrs["results_version"] == read_info(path).results_version == RESULTS_VERSION
         assert attrs["jamsweep_version"] == __version__
         assert attrs["git_commit"] == git_commit()
     if (ROOT / ".git").exists():  # a checkout: the commit is a 40-digit hash

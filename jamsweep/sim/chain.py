@@ -1,13 +1,15 @@
 """One sample's quasi-static chain as run results (protocol: quasistatic, docs/protocol.md).
 
-1. Start packing: the sample's shared growth path is bisected (jamsweep.sim.shared) between
-   quasistatic.start_lo and start_hi to start_resolution; the jammed end's relaxed branch is a
-   packing made by the growth protocol just above its phi_c. With quasistatic.start: growth,
-   it is instead one growth run at start_phi (at start_hi if that one is not jammed), its end
-   minimised by FIRE (quasistatic.start_relax): about a tenth of the cost, and a phi_J that
-   differs from the bisection start's (docs/protocol.md).
-2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point).
-3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below.
+1. Start packing: one growth run at quasistatic.start_phi (at start_hi if that one is not
+   jammed), its end minimised by FIRE (quasistatic.start_relax). With start: bisection (the
+   default before results version 3) the sample's shared growth path is instead bisected
+   (jamsweep.sim.shared) between start_lo and start_hi to start_resolution, and the jammed
+   end's relaxed branch is a packing made by the growth protocol just above its phi_c: about
+   ten times the cost, and a phi_J that differs (docs/protocol.md).
+2. Its jamming point phi_J (jamsweep.sim.quasistatic.find_jamming_point), with finish: newton
+   (the default) from trials finished into verified minima (sim.finish.finished_trials).
+3. States at phi_J + delta_phi in rising delta_phi, each compressed from the one below, with
+   finish: newton each a verified minimum.
 
 Each state becomes a SceneResult, stored as an ordinary run file with its phi_J, delta_phi and
 where it came from, and the jamming point's minimum as /snapshots/jamming_point, so a chain
@@ -192,7 +194,8 @@ def start_sample(spec: RunSpec) -> RunSpec:
     q, sample = spec.quasistatic, spec.sample_spec()
     if q.start_relax == "relax":
         return sample
-    fire_now = {"method": "fire", "force_tolerance": q.decide_tolerance}
+    # FIRE alone, whatever relax.finish says: the search's first trial decides and finishes it
+    fire_now = {"method": "fire", "force_tolerance": q.decide_tolerance, "finish": "fire"}
     return sample.model_copy(update={"relax": sample.relax.model_copy(update=fire_now)})
 
 

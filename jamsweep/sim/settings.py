@@ -26,17 +26,20 @@ class Integration(FrozenModel):
     )
 
 
-class Finish(FrozenModel):
-    """How a static state is finished once FIRE has balanced it (docs/protocol.md): FIRE alone
-    (the default), or Newton and a stability check. The settings of relax: (fire and hybrid
-    growth runs) and of quasistatic: (states)."""
+FINISH_DESCRIPTION = (
+    "fire: FIRE's balance at force_tolerance; newton: then Newton steps to finish_tolerance and "
+    "a stability check, a saddle stepped off along a negative mode and minimised again (at "
+    "most max_escapes times)"
+)
 
-    finish: Literal["fire", "newton"] = Field(
-        default="fire",
-        description="fire: FIRE's balance at force_tolerance; newton: then Newton steps to "
-        "finish_tolerance and a stability check, a saddle stepped off along a negative mode "
-        "and minimised again (at most max_escapes times)",
-    )
+
+class Finish(FrozenModel):
+    """How a static state is finished once FIRE has balanced it (docs/protocol.md): FIRE alone,
+    or Newton and a stability check. The settings of relax: (fire and hybrid growth runs,
+    default fire) and of quasistatic: (its states and the phi_J search's trials, default
+    newton since results version 3)."""
+
+    finish: Literal["fire", "newton"] = Field(default="fire", description=FINISH_DESCRIPTION)
     finish_tolerance: float = Field(
         default=1e-12, gt=0, description="finish: newton: max|F_i| / mean contact force"
     )
@@ -44,7 +47,7 @@ class Finish(FrozenModel):
 
     def without_default_finish(self, dumped: dict) -> dict:
         """`dumped` (this model's dump) without the finish's keys when it is FIRE's: files and
-        run ids stay as before the option existed."""
+        run ids of a FIRE finish stay as before the option existed."""
         if self.finish == "fire":
             for key in FINISH_KEYS:
                 del dumped[key]
@@ -117,12 +120,15 @@ class Observables(FrozenModel):
 
 class QuasiStatic(Finish):
     """protocol: quasistatic (docs/protocol.md): each sample's jamming point phi_J by affine
-    decompression and FIRE minimisation, then states at phi_J + delta_phi."""
+    decompression and FIRE minimisation, then states at phi_J + delta_phi. The defaults of
+    results version 3: a growth start and the Newton finish (version 2: bisection, fire)."""
 
+    finish: Literal["fire", "newton"] = Field(default="newton", description=FINISH_DESCRIPTION)
     start: Literal["bisection", "growth"] = Field(
-        default="bisection",
-        description="start packing: bisected to the growth protocol's phi_c (the default), or "
-        "one growth run at start_phi (faster; its phi_J differs, docs/protocol.md)",
+        default="growth",
+        description="start packing: one growth run at start_phi (the default), or bisected to "
+        "the growth protocol's phi_c (6-11 growth runs a sample; its phi_J differs, "
+        "docs/protocol.md)",
     )
     start_phi: float = Field(
         default=0.86, gt=0, lt=1, description="start: growth: that run's phi (start_hi if unjammed)"
@@ -161,9 +167,10 @@ class QuasiStatic(Finish):
     max_steps: int = Field(default=2_000_000, ge=1, description="FIRE steps per state")
 
     def stored(self) -> dict:
-        """As files store it: the default start without the growth start's fields and the FIRE
-        finish without the Newton finish's, so files (and run ids, spec.identity) are as before
-        those fields existed."""
+        """As files store it: a bisection start without the growth start's fields and the FIRE
+        finish without the Newton finish's, so files (and run ids, spec.identity) of those
+        choices are as before the fields existed (results version 2, when they were the
+        defaults)."""
         out = self.model_dump(mode="json")
         if self.start == "bisection":
             del out["start"], out["start_phi"], out["start_relax"]
