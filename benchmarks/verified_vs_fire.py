@@ -9,7 +9,8 @@ version 3's default) and one with `finish: fire` (version 2's), per N.
 
 Per N: chains and states of each; states failed (with their reasons), stopped at FIRE's step
 cap, not jammed (`observables.jammed` 0: the lowest states that slide to p ~ 0), escapes from
-saddles; the verified states' lowest non-trivial eigenvalue and largest force ratio; phi_J
+saddles; the verified states' lowest non-trivial eigenvalue and the jammed states' largest
+force ratio (Newton's, else the stored positions'); phi_J
 against FIRE's chain of the same sample (mean and largest shift); the cost in core-minutes
 from the run files' wall times (origin once per chain, then the states), as
 docs/reproduction/decades/collapse-N.md counts it.
@@ -81,7 +82,7 @@ def table(verified: pd.DataFrame, fire: pd.DataFrame) -> list[str]:
             int((done["jammed"] == 0).sum()),
             int(done["escapes"].sum()),
             _range(done["lowest"].dropna()),
-            f"{done['ratio'].max():.1e}",
+            f"{done.loc[done['jammed'] == 1, 'ratio'].max():.1e}",  # unjammed: no network
             f"{shift.mean():+.1e}" if len(shift) else "—",
             f"{shift.abs().max():.1e}" if len(shift) else "—",
             f"{core_minutes(v):.1f}",

@@ -134,6 +134,39 @@ def test_newton_reaches_the_minimum_fire_reaches(jammed):
     assert np.abs(d).max() < 1e-10
 
 
+def test_a_newton_finish_stopped_far_above_its_tolerance_goes_back_to_fire(jammed, monkeypatch):
+    """Where Newton stops far above its tolerance (as at a kink: its step closes a pair at a
+    gap of ~1e-11 of the mean overlap, 4 of 1,120 states at N <= 4096), FIRE takes its point
+    on to 1e-9 and Newton finishes from there. Here the first finish is made to stop at once
+    (no iteration: MAX_ITERATIONS at FIRE's 1e-6): the fallback's FIRE steps are counted, the
+    state ends balanced to 1e-12 and verified, on the minimum of a plain Newton finish."""
+    from jamsweep.sim import finish
+
+    minimise, m = jammed
+    calls = []
+    real = finish.newton_finish
+
+    def first_stops_at_once(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs, max_iterations=0 if len(calls) == 1 else 30)
+
+    monkeypatch.setattr(finish, "newton_finish", first_stops_at_once)
+    fin, steps = finish.newton_with_fallback(minimise, m.packing, 1e-12)
+    assert len(calls) == 2 and steps > 0
+    assert fin.reason == CONVERGED and fin.residual <= 1e-12
+    calls.clear()
+    v = verified_minimum(minimise, m, 1e-12, max_escapes=5)
+    assert len(calls) == 2 and v.steps > m.steps and v.verified.escapes == 0
+    assert v.verified.newton_iterations == fin.iterations and v.residual == fin.residual
+    direct = real(m.packing.positions, m.packing.diameters, m.packing.L, minimise.k_n)
+    kept = direct.network.kept
+    d = off_translation((fin.positions - direct.positions)[kept], m.packing.L)
+    assert np.abs(d).max() < 1e-10
+    monkeypatch.undo()
+    untouched, none = finish.newton_with_fallback(minimise, m.packing, 1e-12)  # no kink
+    assert none == 0 and np.array_equal(untouched.positions, direct.positions)
+
+
 def test_a_saddle_is_escaped_into_a_minimum_and_counted():
     """The compressed square lattice is balanced (FIRE stops at once) but a saddle with 10
     unstable directions: stepped off along one, it is minimised into a verified minimum of

@@ -18,6 +18,7 @@ from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.newton import (
     CONVERGED,
     FLOOR,
+    MAX_ITERATIONS,
     NO_NETWORK,
     STALLED,
     Finish,
@@ -30,6 +31,12 @@ from jamsweep.sim.stability import MARGINAL, escape_direction, stability
 from jamsweep.sim.state import State
 
 ESCAPE_STEPS = 2.0 ** np.arange(-12, 0)  # of the smallest diameter: 2.4e-4 ... 0.5
+# Newton stopped this far above its tolerance (its line search found no step: a pair its step
+# would close, a kink of the piecewise-quadratic energy) goes back to FIRE from its point, to
+# FALLBACK_TOLERANCE in at most FALLBACK_STEPS, and then Newton again (docs/protocol.md)
+KINK = 100.0
+FALLBACK_TOLERANCE = 1e-9
+FALLBACK_STEPS = 200_000
 
 
 @dataclass(frozen=True)
@@ -60,8 +67,9 @@ def verified_minimum(
     m, escapes, iterations, steps = first, 0, 0, first.steps  # FIRE steps over every try
     while m.stop in (qs.FORCES, qs.CAP):
         p = m.packing
-        fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
+        fin, fire_steps = newton_with_fallback(minimise, p, tolerance, stop_check)
         iterations += fin.iterations
+        steps += fire_steps
         if fin.reason == NO_NETWORK:  # unjammed: no load-bearing network to finish or check
             break
         if not _balanced(fin, minimise.tolerance):
@@ -96,6 +104,41 @@ def verified_minimum(
         steps += m.steps
         escapes += 1
     return dataclasses.replace(m, steps=steps)
+
+
+def newton_with_fallback(
+    minimise: qs.Minimiser,
+    p: qs.Packing,
+    tolerance: float,
+    stop_check: Callable[[], None] | None = None,
+) -> tuple[Finish, int]:
+    """Newton's finish of `p`, and FIRE's steps on the way. Where Newton's line search stops far
+    above the tolerance (FLOOR or MAX_ITERATIONS at more than KINK x tolerance), the step
+    crossed a kink: a pair at a gap of 1e-11 ... 1e-3 of the mean overlap that it would close
+    (4 of 1,120 states at N <= 4096 stopped at 4-6e-7 so). FIRE, which does not mind kinks,
+    takes Newton's point on to FALLBACK_TOLERANCE, and Newton finishes from there (on those
+    four: 700-10,000 FIRE steps, then one iteration to 1.5-3.8e-14). Only where the Hessian
+    there is positive definite: FIRE would slide off a saddle uncounted, which the stability
+    check steps off and counts. The better of the two finishes is kept; the iterations are
+    both's."""
+    fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
+    f = fin.factor
+    near_a_minimum = f is not None and f.trusted and f.negative == 0 and f.zero == 0
+    if fin.reason not in (FLOOR, MAX_ITERATIONS) or fin.residual <= KINK * tolerance:
+        return fin, 0
+    if not near_a_minimum:  # a saddle or a marginal state: the stability check's to judge
+        return fin, 0
+    fire = dataclasses.replace(
+        minimise,
+        tolerance=FALLBACK_TOLERANCE,
+        max_steps=min(minimise.max_steps, FALLBACK_STEPS),
+    )
+    m = fire(qs.Packing(fin.positions, p.diameters, p.L), stop_check)
+    again = newton_finish(m.packing.positions, p.diameters, p.L, minimise.k_n, tolerance)
+    both = fin.iterations + again.iterations
+    if again.factor is not None and again.reason != STALLED and again.residual < fin.residual:
+        return dataclasses.replace(again, iterations=both), m.steps
+    return dataclasses.replace(fin, iterations=both), m.steps
 
 
 def finished_trials(
