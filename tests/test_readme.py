@@ -166,10 +166,18 @@ def test_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
     assert not missing, "collapse-N.md out of date with finite-size-fits.json:\n" + "\n".join(
         missing
     )
-    section = _page("results/finite-size.md")
+    section, remade = _page("results/finite-size.md").split(REMADE)
     quoted = [line for line in section.splitlines() if line.startswith("|")]
     assert len(quoted) >= 12
     assert [line for line in quoted if line not in saved] == []
+    # the re-made campaign's section quotes its own saved reduce output and comparison table
+    own = (ROOT / "docs/bench/newton/finite-size-reduce.txt").read_text().splitlines()
+    own += (ROOT / "docs/bench/newton/finite-size.md").read_text().splitlines()
+    quoted = [line.strip() for line in remade.splitlines() if line.strip().startswith("|")]
+    assert len(quoted) >= 15 and [line for line in quoted if line not in own] == []
+
+
+REMADE = "## Re-made with verified minima (N ≤ 4096)"
 
 
 def test_finite_size_cost_is_the_saved_cost_table():
