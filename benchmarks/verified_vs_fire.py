@@ -13,7 +13,8 @@ saddles; the verified states' lowest non-trivial eigenvalue and the jammed state
 force ratio (Newton's, else the stored positions'); phi_J
 against FIRE's chain of the same sample (mean and largest shift); the cost in core-minutes
 from the run files' wall times (origin once per chain, then the states), as
-docs/reproduction/decades/collapse-N.md counts it.
+docs/reproduction/decades/collapse-N.md counts it, and per chain (medians) the origin's
+seconds and its states'.
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def _range(x: pd.Series) -> str:
 def table(verified: pd.DataFrame, fire: pd.DataFrame) -> list[str]:
     head = (
         "| N | chains | states | failed | FIRE cap | not jammed | escapes | lowest eigenvalue "
-        "| largest force ratio | φ_J − FIRE's: mean | largest | core-min | FIRE's core-min |"
+        "| largest force ratio | φ_J − FIRE's: mean | largest | core-min | FIRE's core-min "
+        "| origin s | FIRE's | states s a chain | FIRE's |"
     )
     out = [head, "|" + "---|" * (head.count("|") - 1)]
     for n, v in verified.groupby("n"):
@@ -87,9 +89,22 @@ def table(verified: pd.DataFrame, fire: pd.DataFrame) -> list[str]:
             f"{shift.abs().max():.1e}" if len(shift) else "—",
             f"{core_minutes(v):.1f}",
             f"{core_minutes(f):.1f}" if len(f) else "—",
+            *(
+                f"{x:.1f}" if x == x else "—"
+                for pair in zip(chain_seconds(v), chain_seconds(f), strict=True)
+                for x in pair
+            ),
         ]
         out.append("| " + " | ".join(map(str, cells)) + " |")
     return out
+
+
+def chain_seconds(runs: pd.DataFrame) -> tuple[float, float]:
+    """Medians over the chains: the origin's seconds, and its states' (nan: no runs)."""
+    if not len(runs):
+        return (float("nan"), float("nan"))
+    chains = runs.groupby(["rho", "seed"])
+    return (float(chains["origin_s"].first().median()), float(chains["wall_s"].sum().median()))
 
 
 def core_minutes(runs: pd.DataFrame) -> float:
