@@ -31,7 +31,9 @@ from jamsweep.files import write_text_atomic
 
 
 def states(directory: Path) -> pd.DataFrame:
-    """One row per run file of a quasistatic campaign."""
+    """One row per run file of a quasistatic campaign. Not store.read_row: that reads complete
+    files only (a failed one has no /observables), and the table counts failures; nor does it
+    hold origin_seconds."""
     rows = []
     for path in sorted((directory / "runs").glob("*.h5")):
         with h5py.File(path) as f:

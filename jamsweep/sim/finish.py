@@ -122,11 +122,10 @@ def newton_with_fallback(
     check steps off and counts. The better of the two finishes is kept; the iterations are
     both's."""
     fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
-    f = fin.factor
-    near_a_minimum = f is not None and f.trusted and f.negative == 0 and f.zero == 0
-    if fin.reason not in (FLOOR, MAX_ITERATIONS) or fin.residual <= KINK * tolerance:
-        return fin, 0
-    if not near_a_minimum:  # a saddle or a marginal state: the stability check's to judge
+    stuck = fin.reason in (FLOOR, MAX_ITERATIONS) and fin.residual > KINK * tolerance
+    # unshifted factor: trusted, every pivot positive (newton.factorise); else a saddle or a
+    # marginal state, the stability check's to judge
+    if not (stuck and fin.factor is not None and fin.factor.shift == 0.0):
         return fin, 0
     fire = dataclasses.replace(
         minimise,
