@@ -66,3 +66,43 @@ def test_the_verified_finite_size_table_is_the_saved_one():
     rows = [r.split("|")[1:-1] for r in saved.splitlines()[2:]]
     assert rows and all(r[3].strip() == "0" and r[4].strip() == "0" for r in rows)
     assert all(r[6].strip() == "0" and float(r[8]) <= 1e-12 for r in rows)
+
+
+DAMPED = re.compile(
+    r"delta_phi (\S+): FIRE (\d+) steps ([\d.]+) s \| FIRE to \S+ (\d+) steps \+ damped-newton "
+    r"\{'iterations': (\d+), 'rejected': (\d+), 'stop': '(\w+)', 'ratio': (\S+)\} ([\d.]+) s "
+    r"in all \| shift (\S+) l_u"
+)
+
+
+def _short(x: float) -> str:
+    """1e-06 -> 1e-6, 8.29e-08 -> 8.3e-8: as the page writes numbers."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    mantissa = mantissa.removesuffix(".0") if abs(x) >= 1e-300 else mantissa
+    return f"{mantissa}e{int(exponent)}"
+
+
+def test_the_damped_newton_table_is_the_saved_output():
+    """docs/bench/newton.md's damped-Newton rows are the saved output of
+    benchmarks/slow_phase.py as printed: steps, iterations, rejections and seconds, the end
+    (force ratio, or stalled) and 'yes' for the same minimum exactly where the shift between
+    the two finished states is at round-off."""
+    saved = (ROOT / "docs" / "bench" / "newton" / "slow-phase-damped-newton.txt").read_text()
+    expected, n = [], None
+    for line in saved.splitlines():
+        if line.startswith("#"):
+            n = int(line.split("damped-newton ")[1].split()[0])
+            continue
+        m = DAMPED.match(line)
+        assert m is not None, line
+        dphi, fire, fire_s, loose, it, rej, stop, ratio, trial_s, shift = m.groups()
+        end = _short(float(ratio)) if stop == "converged" else f"**stalled at {float(ratio):.2g}**"
+        same = "yes" if float(shift) < 1e-10 else "no"
+        fire_cell = f"{int(fire):,}, {fire_s}"
+        trial_cell = f"{int(loose):,} + {it} ({rej}), {trial_s}"
+        expected.append([str(n), _short(float(dphi)), fire_cell, trial_cell, end, same])
+    page = PAGE.read_text()
+    table = page[page.index("| N | Δφ | FIRE alone: steps, s | FIRE to 1e-3 + damped Newton") :]
+    rows = [r.split("|")[1:-1] for r in table.split("\n\n")[0].splitlines()[2:]]
+    shown = [[c.strip() for c in r[:5]] + [r[5].strip().split()[0].strip("*")] for r in rows]
+    assert len(expected) == 10 and shown == expected
