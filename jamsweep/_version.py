@@ -15,8 +15,8 @@ import functools
 import subprocess
 from pathlib import Path
 
-__version__ = "0.4.0"
-RESULTS_VERSION = 3  # 1: every file before 0.2.0 (which did not record it); CHANGELOG.md
+__version__ = "0.5.0"
+RESULTS_VERSION = 4  # 1: every file before 0.2.0 (which did not record it); CHANGELOG.md
 
 
 @functools.cache

@@ -167,6 +167,31 @@ def test_a_newton_finish_stopped_far_above_its_tolerance_goes_back_to_fire(jamme
     assert none == 0 and np.array_equal(untouched.positions, direct.positions)
 
 
+def test_a_newton_stopped_far_from_balance_where_h_is_indefinite_goes_back_to_fire(monkeypatch):
+    """Newton made to stop at once on the square lattice nudged off its saddle by 1e-4 (force
+    ratio ~1e-3, 10 negative eigenvalues): far from balance, so no saddle to step off; FIRE
+    takes the point on (its steps counted) and Newton finishes a verified minimum. Before,
+    only a positive-definite point went back to FIRE, and at N = 8192 such a state was taken
+    for a saddle and failed ("no step along the negative mode lowers the energy")."""
+    from jamsweep.sim import finish
+
+    p = square(6, 0.93, noise=1e-4)
+    calls = []
+    real = finish.newton_finish
+
+    def first_stops_at_once(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs, max_iterations=0 if len(calls) == 1 else 30)
+
+    monkeypatch.setattr(finish, "newton_finish", first_stops_at_once)
+    first = real(p.positions, p.diameters, p.L, K_N, max_iterations=0)
+    assert first.factor.shift > 0 and first.factor.negative > 0 and first.residual > 1e-6
+    fin, steps = finish.newton_with_fallback(fire(), p, 1e-12)
+    assert len(calls) == 2 and steps > 0
+    assert fin.reason == CONVERGED and fin.residual <= 1e-12
+    assert stability(fin.network, fin.factor).verdict == MINIMUM
+
+
 def test_a_saddle_is_escaped_into_a_minimum_and_counted():
     """The compressed square lattice is balanced (FIRE stops at once) but a saddle with 10
     unstable directions: stepped off along one, it is minimised into a verified minimum of

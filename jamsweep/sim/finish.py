@@ -113,19 +113,24 @@ def newton_with_fallback(
     stop_check: Callable[[], None] | None = None,
 ) -> tuple[Finish, int]:
     """Newton's finish of `p`, and FIRE's steps on the way. Where Newton's line search stops far
-    above the tolerance (FLOOR or MAX_ITERATIONS at more than KINK x tolerance), the step
-    crossed a kink: a pair at a gap of 1e-11 ... 1e-3 of the mean overlap that it would close
-    (4 of 1,120 states at N <= 4096 stopped at 4-6e-7 so). FIRE, which does not mind kinks,
-    takes Newton's point on to FALLBACK_TOLERANCE, and Newton finishes from there (on those
-    four: 700-10,000 FIRE steps, then one iteration to 1.5-3.8e-14). Only where the Hessian
-    there is positive definite: FIRE would slide off a saddle uncounted, which the stability
-    check steps off and counts. The better of the two finishes is kept; the iterations are
-    both's."""
+    above the tolerance (FLOOR or MAX_ITERATIONS at more than KINK x tolerance), its step
+    found no way down: it crossed a kink, a pair at a gap of 1e-11 ... 1e-3 of the mean overlap
+    that it would close (4 of 1,120 states at N <= 4096 stopped at 4-6e-7 so), or the shifted
+    step of an indefinite Hessian did not lower |F| (one state at N = 8192, at 3.9e-6, an
+    eigenvalue -1.8e-5 k_n). FIRE, which minds neither, takes Newton's point on to
+    FALLBACK_TOLERANCE, and Newton finishes from there (on the four kinks: 700-10,000 FIRE
+    steps, then one iteration to 1.5-3.8e-14). Where the Hessian is indefinite, only if
+    Newton's end is above FIRE's own tolerance: a point FIRE would call balanced is a saddle,
+    for the stability check to step off and count (FIRE would slide off it uncounted), but
+    one worse than that is none (the check took that state at N = 8192 for one and found its
+    energy linear along the mode). The better of the two finishes is kept; the iterations
+    are both's."""
     fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
     stuck = fin.reason in (FLOOR, MAX_ITERATIONS) and fin.residual > KINK * tolerance
-    # unshifted factor: trusted, every pivot positive (newton.factorise); else a saddle or a
-    # marginal state, the stability check's to judge
-    if not (stuck and fin.factor is not None and fin.factor.shift == 0.0):
+    # unshifted factor: trusted, every pivot positive (newton.factorise)
+    definite = fin.factor is not None and fin.factor.shift == 0.0
+    unbalanced = fin.factor is not None and fin.residual > minimise.tolerance
+    if not (stuck and (definite or unbalanced)):
         return fin, 0
     fire = dataclasses.replace(
         minimise,
@@ -189,11 +194,12 @@ def lowest_energy_step(
 
 
 def _balanced(fin: Finish, fire_tolerance: float) -> bool:
-    """Newton's end is a balanced state: converged, at the round-off floor, or out of iterations
-    no worse than FIRE's own tolerance; with a factorisation to check it by."""
+    """Newton's end is a balanced state: converged, or stopped (at its floor or out of
+    iterations) no worse than FIRE's own tolerance; with a factorisation to check it by. A
+    floor above FIRE's tolerance is not round-off but a step that found no way down."""
     if fin.factor is None or fin.reason == STALLED:
         return False
-    return fin.reason in (CONVERGED, FLOOR) or fin.residual <= fire_tolerance
+    return fin.reason == CONVERGED or fin.residual <= fire_tolerance
 
 
 def _minimum_at(fin: Finish, start: qs.Packing, m: qs.Minimum, k_n: float, done: Verified):
