@@ -48,7 +48,7 @@ def states(directory: Path) -> pd.DataFrame:
                     status=str(a["status"]),
                     stop=str(a["stop_reason"]),
                     phi_j=float(a.get("phi_j", np.nan)),
-                    origin_s=float(a.get("origin_seconds", 0.0)),
+                    origin_s=float(a.get("origin_seconds", np.nan)),  # a failed state has none
                     wall_s=float(a["wall_seconds"]),
                     jammed=int(obs.get("jammed", -1)),
                     escapes=int(fin.get("escapes", 0)),

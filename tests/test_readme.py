@@ -177,7 +177,7 @@ def test_collapse_tables_are_what_reduce_prints_of_the_finite_size_campaign():
     assert len(quoted) >= 15 and [line for line in quoted if line not in own] == []
 
 
-REMADE = "## Re-made with verified minima (N ≤ 4096)"
+REMADE = "## Re-made with verified minima (N ≤ 8192)"
 
 
 def test_finite_size_cost_is_the_saved_cost_table():
