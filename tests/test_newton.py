@@ -169,7 +169,7 @@ def test_a_newton_finish_stopped_far_above_its_tolerance_goes_back_to_fire(jamme
 
 def test_a_newton_stopped_far_from_balance_where_h_is_indefinite_goes_back_to_fire(monkeypatch):
     """Newton made to stop at once on the square lattice nudged off its saddle by 1e-4 (force
-    ratio ~1e-3, 10 negative eigenvalues): far from balance, so no saddle to step off; FIRE
+    ratio 9e-3, 10 negative pivots): far from balance, so no saddle to step off; FIRE
     takes the point on (its steps counted) and Newton finishes a verified minimum. Before,
     only a positive-definite point went back to FIRE, and at N = 8192 such a state was taken
     for a saddle and failed ("no step along the negative mode lowers the energy")."""
