@@ -16,11 +16,9 @@ import argparse
 import time
 from pathlib import Path
 
-import h5py
-
 import jamsweep
+from jamsweep.campaign.store import read_run, run_path
 from jamsweep.sim import chain
-from jamsweep.sim import quasistatic as qs
 from jamsweep.sim.errors import SimulationFailure
 from jamsweep.sim.finish import verified_minimum
 
@@ -34,21 +32,12 @@ def main() -> None:
     spec = next((s for s in specs if s.run_id == args.run_id), None)
     if spec is None:
         raise SystemExit(f"{args.run_id}: not a run of {args.directory / 'campaign.yaml'}")
-    chain_dphi = sorted(spec.identity()["chain"])
-    k = chain_dphi.index(spec.delta_phi)
-    if k == 0:
+    below_spec = spec.below()
+    if below_spec is None:
         raise SystemExit(f"{args.run_id}: the lowest state of its chain (not supported)")
-    below_id = next(
-        s.run_id
-        for s in specs
-        if s.delta_phi == chain_dphi[k - 1]
-        and {**s.identity(), "delta_phi": None} == {**spec.identity(), "delta_phi": None}
-    )
-    with h5py.File(args.directory / "runs" / f"{below_id}.h5") as f:
-        below = qs.Packing(
-            f["final/positions"][...], f["final/diameters"][...], float(f.attrs["box_length"])
-        )
-        phi_j = float(f.attrs["phi_j"])
+    below_id = below_spec.run_id
+    data = read_run(run_path(args.directory, below_id))
+    below, phi_j = chain.packing_from_file(data), chain.origin_from_file(data).phi_j
     _, minimise = chain.minimisers(spec)
     q = spec.quasistatic
     t0 = time.perf_counter()

@@ -134,6 +134,22 @@ def test_newton_reaches_the_minimum_fire_reaches(jammed):
     assert np.abs(d).max() < 1e-10
 
 
+def first_newton_stops_at_once(monkeypatch) -> tuple[list, object]:
+    """sim.finish's newton_finish made to stop at once (max_iterations 0) on its first call
+    and to run as usual after: (the calls so far, the real newton_finish)."""
+    from jamsweep.sim import finish
+
+    calls = []
+    real = finish.newton_finish
+
+    def first_stops_at_once(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs, max_iterations=0 if len(calls) == 1 else 30)
+
+    monkeypatch.setattr(finish, "newton_finish", first_stops_at_once)
+    return calls, real
+
+
 def test_a_newton_finish_stopped_far_above_its_tolerance_goes_back_to_fire(jammed, monkeypatch):
     """Where Newton stops far above its tolerance (as at a kink: its step closes a pair at a
     gap of ~1e-11 of the mean overlap, 4 of 1,120 states at N <= 4096), FIRE takes its point
@@ -143,14 +159,7 @@ def test_a_newton_finish_stopped_far_above_its_tolerance_goes_back_to_fire(jamme
     from jamsweep.sim import finish
 
     minimise, m = jammed
-    calls = []
-    real = finish.newton_finish
-
-    def first_stops_at_once(*args, **kwargs):
-        calls.append(1)
-        return real(*args, **kwargs, max_iterations=0 if len(calls) == 1 else 30)
-
-    monkeypatch.setattr(finish, "newton_finish", first_stops_at_once)
+    calls, real = first_newton_stops_at_once(monkeypatch)
     fin, steps = finish.newton_with_fallback(minimise, m.packing, 1e-12)
     assert len(calls) == 2 and steps > 0
     assert fin.reason == CONVERGED and fin.residual <= 1e-12
@@ -176,14 +185,7 @@ def test_a_newton_stopped_far_from_balance_where_h_is_indefinite_goes_back_to_fi
     from jamsweep.sim import finish
 
     p = square(6, 0.93, noise=1e-4)
-    calls = []
-    real = finish.newton_finish
-
-    def first_stops_at_once(*args, **kwargs):
-        calls.append(1)
-        return real(*args, **kwargs, max_iterations=0 if len(calls) == 1 else 30)
-
-    monkeypatch.setattr(finish, "newton_finish", first_stops_at_once)
+    calls, real = first_newton_stops_at_once(monkeypatch)
     first = real(p.positions, p.diameters, p.L, K_N, max_iterations=0)
     assert first.factor.shift > 0 and first.factor.negative > 0 and first.residual > 1e-6
     fin, steps = finish.newton_with_fallback(fire(), p, 1e-12)

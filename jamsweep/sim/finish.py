@@ -127,10 +127,10 @@ def newton_with_fallback(
     are both's."""
     fin = newton_finish(p.positions, p.diameters, p.L, minimise.k_n, tolerance)
     stuck = fin.reason in (FLOOR, MAX_ITERATIONS) and fin.residual > KINK * tolerance
-    # unshifted factor: trusted, every pivot positive (newton.factorise)
-    definite = fin.factor is not None and fin.factor.shift == 0.0
-    unbalanced = fin.factor is not None and fin.residual > minimise.tolerance
-    if not (stuck and (definite or unbalanced)):
+    if not stuck or fin.factor is None:
+        return fin, 0
+    # a shifted factor (H indefinite, newton.factorise) at a point FIRE calls balanced: a saddle
+    if fin.factor.shift != 0.0 and fin.residual <= minimise.tolerance:
         return fin, 0
     fire = dataclasses.replace(
         minimise,
